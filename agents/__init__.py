@@ -1,0 +1,1 @@
+"""Controllers with one batched interface (PID, LQR, SB3 policies)."""

@@ -1,0 +1,3 @@
+"""tvc-gym: a testbed for thrust-vector-controlled aerial vehicles."""
+
+__version__ = "0.1.0"

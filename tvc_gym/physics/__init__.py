@@ -1,0 +1,1 @@
+"""Physics core of tvc-gym: batched numba kernels; never imports gymnasium, torch or SB3."""
