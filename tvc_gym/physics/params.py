@@ -1,9 +1,10 @@
 """Packed per-vehicle parameters for the numba kernels, defined once.
 
 A batch of ``N`` vehicles carries one record per vehicle in a numpy structured array of dtype
-``PARAMS_DTYPE``, so randomized vehicles can differ in every field. Kernels read fields by subscript,
-``p["mass_kg"]`` (attribute access breaks under ``NUMBA_DISABLE_JIT=1``). ``tvc_gym.vehicle.pack_vehicle`` fills the records from a validated configuration;
-the fields hold SI units and radians only.
+``PARAMS_DTYPE``, so randomized vehicles can differ in every field. Kernels read fields by
+subscript, ``p["mass_kg"]`` (attribute access breaks under ``NUMBA_DISABLE_JIT=1``).
+``tvc_gym.vehicle.pack_params`` fills the records from a validated configuration; the fields hold
+SI units and radians only.
 
 Frames: the *structural* frame has its origin at the nose tip, x aft along the body axis, y right,
 z down (the same y and z as body FRD). A point at structural coordinates ``s`` sits at body-frame

@@ -1,0 +1,362 @@
+"""Batched open-loop simulator: N vehicles, K physics substeps per control step.
+
+``Simulator`` owns the arrays (state, per-vehicle parameters, delay lines, scratch) and calls the
+compiled kernels of ``tvc_gym.physics.model`` once per control step. The single vehicle is the
+``N = 1`` case of the same code. Small batches run a serial kernel (no thread start-up cost), large
+ones a ``prange`` kernel over vehicles; both give identical results, vehicle by vehicle.
+
+Example:
+    >>> from tvc_gym.vehicle import load_vehicle
+    >>> sim = Simulator(load_vehicle("tvc_av"), num_vehicles=4)
+    >>> sim.reset(position_ned=(0.0, 0.0, -50.0), velocity_body=(15.0, 0.0, 0.0), throttle=0.6)
+    >>> commands = sim.hold_commands()  # (4, 7): six servo angles [rad] + throttle
+    >>> sim.step(commands)
+    >>> sim.outputs().airspeed_m_s.shape
+    (4,)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from tvc_gym.physics import model
+from tvc_gym.physics import state as sx
+from tvc_gym.physics._jit import jit, jit_parallel
+from tvc_gym.physics.actuators import canard_effective, servo_delay_steps, servo_discretization
+from tvc_gym.physics.aero import air_data
+from tvc_gym.physics.atmosphere import (
+    G0,
+    atmosphere_scalar,
+    calibrated_airspeed_scalar,
+    impact_pressure_scalar,
+)
+from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, rotate_ned_to_body
+from tvc_gym.physics.integrators import integrator_id
+from tvc_gym.physics.params import PARAMS_DTYPE
+from tvc_gym.physics.propulsion import rotor_speed_target
+from tvc_gym.physics.tvc import limit_gimbal
+
+PARALLEL_MIN_VEHICLES = 64
+"""Batches at least this large use the multi-threaded kernel."""
+
+
+@jit
+def _commands_finite(commands):
+    for i in range(commands.shape[0]):
+        for j in range(commands.shape[1]):
+            if not math.isfinite(commands[i, j]):
+                return False
+    return True
+
+
+@jit
+def _step_serial(
+    state, commands, params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust,
+    gravity, dt, substeps, integrator, scratch, status, last_commands,
+):  # fmt: skip
+    if not _commands_finite(commands):
+        return -1
+    last_commands[:] = commands
+    diverged = 0
+    for i in range(state.shape[0]):
+        heads[i], status[i] = model.advance_vehicle(
+            state[i], commands[i], params[i], alpha, mach, table, coeffs[i], delays[i],
+            buffers[i], heads[i], wind[i], gust[i], gravity, dt, substeps, integrator, scratch[i],
+        )  # fmt: skip
+        diverged += status[i]
+    return diverged
+
+
+@jit_parallel
+def _step_parallel(
+    state, commands, params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust,
+    gravity, dt, substeps, integrator, scratch, status, last_commands,
+):  # fmt: skip
+    if not _commands_finite(commands):
+        return -1
+    last_commands[:] = commands
+    for i in numba.prange(state.shape[0]):
+        heads[i], status[i] = model.advance_vehicle(
+            state[i], commands[i], params[i], alpha, mach, table, coeffs[i], delays[i],
+            buffers[i], heads[i], wind[i], gust[i], gravity, dt, substeps, integrator, scratch[i],
+        )  # fmt: skip
+    return status.sum()
+
+
+class FlightOutputs(NamedTuple):
+    """Derived flight quantities of every vehicle, each an array of shape (N,) unless noted."""
+
+    time_s: float
+    altitude_m: np.ndarray  # above the NED origin's datum (= -position_d)
+    airspeed_m_s: np.ndarray  # true airspeed
+    calibrated_airspeed_m_s: np.ndarray
+    mach: np.ndarray
+    dynamic_pressure_pa: np.ndarray
+    alpha_rad: np.ndarray  # atan2(w, u), air-relative
+    beta_rad: np.ndarray  # asin(v / V)
+    alpha_total_rad: np.ndarray
+    euler_rad: np.ndarray  # (N, 3) roll, pitch, yaw (ZYX)
+    thrust_n: np.ndarray
+    gimbal_rad: np.ndarray  # (N, 2) achieved pitch, yaw (after the gimbal limit)
+    canard_rad: np.ndarray  # (N, 4) achieved canard angles
+    load_factor_body: np.ndarray  # (N, 3) specific force / g0, body axes
+    load_factor: np.ndarray  # -n_z: +1 in level flight on a wing-like lift
+
+
+@jit
+def _outputs_kernel(state, commands, params, alpha, mach, table, wind, gust, scratch, out):
+    for i in range(state.shape[0]):
+        x = state[i]
+        p = params[i]
+        held = scratch[i, 5]
+        model.update_held_air(x, held, wind[i], gust[i])
+        o = sx.SERVO_OUTPUT0
+        c = o + sx.SERVO_CANARD0
+        pitch, yaw = limit_gimbal(x[o], x[o + 1], p["gimbal_limit_shape"], p["gimbal_limit_rad"])
+        roll_e, pitch_e, yaw_e = canard_effective(x[c], x[c + 1], x[c + 2], x[c + 3])
+        held[model.H_ROLL] = roll_e
+        held[model.H_PITCH] = pitch_e
+        held[model.H_YAW] = yaw_e
+        model.set_held_thrust_axis(held, p, pitch, yaw, 0.0, 0.0)
+        held[model.H_ROTOR] = x[sx.ROTOR_SPEED]
+        held[model.H_ROTOR_DOT] = 0.0
+        fx, fy, fz, _, _, _, _, _, _, _, _, _, thrust = model.forces_and_moments(
+            x, held, p, alpha, mach, table
+        )
+        wn, we, wd = rotate_ned_to_body(
+            x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3], wind[i, 0], wind[i, 1], wind[i, 2]
+        )
+        airspeed, alpha_t, _, alpha_r, beta_r = air_data(
+            x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd
+        )
+        _, pressure, rho, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
+        mach_number = airspeed / sound
+        roll, pitch_angle, yaw_angle = euler_zyx_from_quaternion_scalar(
+            x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
+        )
+        weight = p["mass_kg"] * G0
+        row = out[i]
+        row[0] = -x[sx.POS_D]
+        row[1] = airspeed
+        row[2] = calibrated_airspeed_scalar(impact_pressure_scalar(pressure, mach_number))
+        row[3] = mach_number
+        row[4] = 0.5 * rho * airspeed * airspeed
+        row[5] = alpha_r
+        row[6] = beta_r
+        row[7] = alpha_t
+        row[8] = roll
+        row[9] = pitch_angle
+        row[10] = yaw_angle
+        row[11] = thrust
+        row[12] = pitch
+        row[13] = yaw
+        row[14] = fx / weight
+        row[15] = fy / weight
+        row[16] = fz / weight
+
+
+class Simulator:
+    """N TVC vehicles integrated in lock-step, open loop.
+
+    Args:
+        vehicle: a ``tvc_gym.vehicle.Vehicle`` (its aerodynamic tables are shared by the batch).
+        num_vehicles: batch size N >= 1.
+        dt_s: physics step [s] (default 2 ms, 500 Hz).
+        substeps: physics steps per ``step`` call (default 5: a 100 Hz control step).
+        integrator: ``"rk4"`` (default) or ``"euler"`` (the paper's Simulink choice; use
+            ``dt_s=0.01, substeps=1`` to reproduce it).
+        gravity_m_s2: gravitational acceleration along +z NED.
+        params: optional (N,) array of ``PARAMS_DTYPE`` records (e.g. randomized vehicles);
+            default: N copies of ``vehicle.params``.
+
+    Commands, given to ``step`` as an (N, 7) float64 array, are the six servo angle commands [rad]
+    in ``state.SERVO_NAMES`` order and the throttle in [0, 1] (clipped). They are held over the
+    substeps and pass through the servo and spool dynamics. Non-finite commands raise ValueError
+    before anything advances.
+    """
+
+    def __init__(
+        self,
+        vehicle,
+        num_vehicles: int = 1,
+        *,
+        dt_s: float = 0.002,
+        substeps: int = 5,
+        integrator: str = "rk4",
+        gravity_m_s2: float = G0,
+        params: np.ndarray | None = None,
+    ) -> None:
+        if int(num_vehicles) != num_vehicles or num_vehicles < 1:
+            raise ValueError(f"num_vehicles must be an integer >= 1, got {num_vehicles}")
+        if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.05):
+            raise ValueError(f"dt_s must be in (0, 0.05] s, got {dt_s}")
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be an integer >= 1, got {substeps}")
+        if not (math.isfinite(gravity_m_s2) and gravity_m_s2 >= 0.0):
+            raise ValueError(f"gravity_m_s2 must be finite and >= 0, got {gravity_m_s2}")
+        self.vehicle = vehicle
+        self.num_vehicles = int(num_vehicles)
+        self.dt_s = float(dt_s)
+        self.substeps = int(substeps)
+        self.integrator = integrator
+        self._integrator_id = integrator_id(integrator)
+        self.gravity_m_s2 = float(gravity_m_s2)
+        tables = vehicle.aero
+        self._alpha = tables.alpha_rad
+        self._mach = tables.mach
+        self._table = tables.coefficients
+        n = self.num_vehicles
+        self.state = np.zeros((n, sx.NX))
+        self.wind_ned_m_s = np.zeros((n, 3))
+        self.gust_rates_body_rad_s = np.zeros((n, 3))
+        self.diverged = np.zeros(n, dtype=np.int64)
+        self._scratch = np.zeros((n, model.SCRATCH_ROWS, max(sx.NX_RIGID, model.NH)))
+        self._commands = np.zeros((n, sx.NU))
+        self._kernel = _step_parallel if n >= PARALLEL_MIN_VEHICLES else _step_serial
+        self.time_s = 0.0
+        self.set_params(vehicle.batch(n) if params is None else params)
+
+    @property
+    def control_dt_s(self) -> float:
+        """Duration of one ``step`` call [s]."""
+        return self.dt_s * self.substeps
+
+    def set_params(self, params: np.ndarray) -> None:
+        """Replace the per-vehicle parameters (e.g. after randomization); derived arrays follow."""
+        params = np.ascontiguousarray(params)
+        if params.dtype != PARAMS_DTYPE or params.shape != (self.num_vehicles,):
+            raise ValueError(
+                f"params must be a ({self.num_vehicles},) array of PARAMS_DTYPE, "
+                f"got shape {params.shape} dtype {params.dtype}"
+            )
+        self.params = params
+        self._coeffs = servo_discretization(params, self.dt_s)
+        self._delays = servo_delay_steps(params, self.dt_s)
+        length = int(self._delays.max()) + 1
+        self._buffers = np.zeros((self.num_vehicles, sx.NUM_SERVOS, length))
+        self._heads = np.zeros(self.num_vehicles, dtype=np.int64)
+
+    def hold_commands(self) -> np.ndarray:
+        """Commands that hold the current servo positions and throttle: an (N, 7) array copy."""
+        return self._commands.copy()
+
+    def reset(
+        self,
+        *,
+        position_ned=(0.0, 0.0, -100.0),
+        velocity_body=(0.0, 0.0, 0.0),
+        q_body_to_ned=(1.0, 0.0, 0.0, 0.0),
+        omega_body=(0.0, 0.0, 0.0),
+        throttle=0.0,
+        servo_rad=(0.0,) * sx.NUM_SERVOS,
+    ) -> None:
+        """Set a consistent initial state for every vehicle (arguments broadcast over N).
+
+        The rotor starts at the steady speed of ``throttle``, the servos at rest at ``servo_rad``
+        (inside their limits) with their delay lines filled with that command, the battery full.
+
+        Args:
+            position_ned: (3,) or (N, 3) [m].
+            velocity_body: (3,) or (N, 3) [m/s], ground-relative, body axes.
+            q_body_to_ned: (4,) or (N, 4), normalized here (must be nonzero).
+            omega_body: (3,) or (N, 3) [rad/s].
+            throttle: scalar or (N,) in [0, 1].
+            servo_rad: (6,) or (N, 6) servo angles [rad].
+        """
+        n = self.num_vehicles
+        pos = _broadcast("position_ned", position_ned, (n, 3))
+        vel = _broadcast("velocity_body", velocity_body, (n, 3))
+        quat = _broadcast("q_body_to_ned", q_body_to_ned, (n, 4))
+        omega = _broadcast("omega_body", omega_body, (n, 3))
+        thr = _broadcast("throttle", throttle, (n,))
+        servo = _broadcast("servo_rad", servo_rad, (n, sx.NUM_SERVOS))
+        norm = np.linalg.norm(quat, axis=1)
+        if np.any(norm < 1e-9):
+            raise ValueError("q_body_to_ned must be a nonzero quaternion")
+        if np.any((thr < 0.0) | (thr > 1.0)):
+            raise ValueError(f"throttle must be in [0, 1], got {thr}")
+        servo = np.clip(servo, self.params["servo_min_rad"], self.params["servo_max_rad"])
+        self.state[:] = 0.0
+        self.state[:, sx.POSITION_NED] = pos
+        self.state[:, sx.VELOCITY_BODY] = vel
+        self.state[:, sx.Q_BODY_TO_NED] = quat / norm[:, None]
+        self.state[:, sx.OMEGA_BODY] = omega
+        self.state[:, sx.ROTOR_SPEED] = [
+            rotor_speed_target(float(t), p, 1.0) for t, p in zip(thr, self.params, strict=True)
+        ]
+        self.state[:, sx.SERVO_POSITION] = servo
+        self.state[:, sx.SERVO_OUTPUT] = servo + self.params["servo_bias_rad"]
+        self._buffers[:] = servo[:, :, None]
+        self._heads[:] = 0
+        self._commands[:, : sx.NUM_SERVOS] = servo
+        self._commands[:, sx.CMD_THROTTLE] = thr
+        self.diverged[:] = 0
+        self.time_s = 0.0
+
+    def step(self, commands: np.ndarray) -> None:
+        """Advance every vehicle by one control step (``substeps`` physics steps).
+
+        Args:
+            commands: (N, 7) float64: servo angle commands [rad] (``state.SERVO_NAMES`` order)
+                and throttle [0, 1], held over the control step.
+
+        Raises:
+            ValueError: wrong shape, or a NaN/inf command (nothing is advanced).
+
+        Vehicles whose state became non-finite are flagged in ``self.diverged`` (1).
+        """
+        if commands.shape != self._commands.shape or commands.dtype != np.float64:
+            commands = np.ascontiguousarray(commands, dtype=np.float64)
+            if commands.shape != self._commands.shape:
+                raise ValueError(
+                    f"commands must have shape {self._commands.shape}, got {commands.shape}"
+                )
+        result = self._kernel(
+            self.state, commands, self.params, self._alpha, self._mach, self._table,
+            self._coeffs, self._delays, self._buffers, self._heads, self.wind_ned_m_s,
+            self.gust_rates_body_rad_s, self.gravity_m_s2, self.dt_s, self.substeps,
+            self._integrator_id, self._scratch, self.diverged, self._commands,
+        )  # fmt: skip
+        if result < 0:
+            raise ValueError("commands contain NaN or inf; nothing was advanced")
+        self.time_s += self.dt_s * self.substeps
+
+    def outputs(self) -> FlightOutputs:
+        """Derived flight quantities at the current state (alpha, beta, CAS, Mach, load factor)."""
+        out = np.empty((self.num_vehicles, 17))
+        _outputs_kernel(
+            self.state, self._commands, self.params, self._alpha, self._mach, self._table,
+            self.wind_ned_m_s, self.gust_rates_body_rad_s, self._scratch, out,
+        )  # fmt: skip
+        return FlightOutputs(
+            time_s=self.time_s,
+            altitude_m=out[:, 0],
+            airspeed_m_s=out[:, 1],
+            calibrated_airspeed_m_s=out[:, 2],
+            mach=out[:, 3],
+            dynamic_pressure_pa=out[:, 4],
+            alpha_rad=out[:, 5],
+            beta_rad=out[:, 6],
+            alpha_total_rad=out[:, 7],
+            euler_rad=out[:, 8:11],
+            thrust_n=out[:, 11],
+            gimbal_rad=out[:, 12:14],
+            canard_rad=self.state[:, sx.SERVO_OUTPUT][:, sx.SERVO_CANARD0 :].copy(),
+            load_factor_body=out[:, 14:17],
+            load_factor=-out[:, 16],
+        )
+
+
+def _broadcast(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.broadcast_to(arr, shape).copy()
+    except ValueError:
+        raise ValueError(f"{name} must broadcast to {shape}, got shape {arr.shape}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return arr
