@@ -108,7 +108,7 @@ class FlightOutputs(NamedTuple):
 
 
 @jit
-def _outputs_kernel(state, commands, params, alpha, mach, table, wind, gust, scratch, out):
+def _outputs_kernel(state, params, alpha, mach, table, wind, gust, scratch, out):
     for i in range(state.shape[0]):
         x = state[i]
         p = params[i]
@@ -329,8 +329,8 @@ class Simulator:
         """Derived flight quantities at the current state (alpha, beta, CAS, Mach, load factor)."""
         out = np.empty((self.num_vehicles, 17))
         _outputs_kernel(
-            self.state, self._commands, self.params, self._alpha, self._mach, self._table,
-            self.wind_ned_m_s, self.gust_rates_body_rad_s, self._scratch, out,
+            self.state, self.params, self._alpha, self._mach, self._table, self.wind_ned_m_s,
+            self.gust_rates_body_rad_s, self._scratch, out,
         )  # fmt: skip
         return FlightOutputs(
             time_s=self.time_s,
