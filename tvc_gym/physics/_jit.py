@@ -25,9 +25,6 @@ import numba
 jit = numba.njit(cache=True, error_model="numpy", inline="always")
 """Decorator for scalar and batched kernels (``@jit``)."""
 
-jit_inline = jit
-"""Alias kept for leaf kernels marked explicitly as hot-path inlines."""
-
 jit_outlined = numba.njit(cache=True, error_model="numpy")
 """For a large kernel called from several drivers: compiled once, called (not inlined)."""
 

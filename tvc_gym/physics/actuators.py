@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_inline
+from tvc_gym.physics._jit import jit
 from tvc_gym.physics.params import PARAMS_DTYPE
 from tvc_gym.physics.state import NUM_SERVOS, SERVO_NAMES
 
@@ -79,7 +79,7 @@ def canard_effective(c0, c1, c2, c3):
     return 0.25 * (c0 + c1 + c2 + c3), 0.5 * (c3 - c1), 0.5 * (c0 - c2)
 
 
-@jit_inline
+@jit
 def quantize(value, step):
     """Round to the nearest multiple of ``step`` (half up); ``step <= 0`` disables it."""
     if step > 0.0:
@@ -87,7 +87,7 @@ def quantize(value, step):
     return value
 
 
-@jit_inline
+@jit
 def delay_line(buffer, head, servo, value, steps):
     """Write a command into a vehicle's delay ring and read it back ``steps`` substeps later.
 

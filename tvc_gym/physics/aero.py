@@ -37,7 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_inline
+from tvc_gym.physics._jit import jit
 
 CA = 0
 CN = 1
@@ -106,7 +106,7 @@ def validate_tables(tables: AeroTables) -> AeroTables:
     return AeroTables(alpha, mach, coeffs)
 
 
-@jit_inline
+@jit
 def grid_interval(grid, x):
     """Locate ``x`` in a strictly increasing ``grid`` (clamped at both ends).
 
@@ -131,7 +131,7 @@ def grid_interval(grid, x):
     return i, (x - grid[i]) / (grid[i + 1] - grid[i])
 
 
-@jit_inline
+@jit
 def table_value(table, k, i, wi, j, wj):
     """Bilinear interpolation of coefficient ``k`` at the located (alpha, Mach) cell."""
     c = table[k]

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tvc_gym.physics._jit import jit, jit_inline
+from tvc_gym.physics._jit import jit
 
 # ------------------------------------------------------------------------------------------------
 # Scalar kernels.
@@ -72,7 +72,7 @@ def dcm_body_to_ned_scalar(q0, q1, q2, q3):
     )
 
 
-@jit_inline
+@jit
 def rotate_body_to_ned(q0, q1, q2, q3, x, y, z):
     """Rotate a body-axis vector into NED: ``v_ned = C_bn(q) v_body`` (unit q).
 
@@ -87,7 +87,7 @@ def rotate_body_to_ned(q0, q1, q2, q3, x, y, z):
     )
 
 
-@jit_inline
+@jit
 def rotate_ned_to_body(q0, q1, q2, q3, x, y, z):
     """Rotate a NED vector into body axes: ``v_body = C_bn(q)^T v_ned`` (unit q).
 
@@ -113,7 +113,7 @@ def quaternion_multiply_scalar(a0, a1, a2, a3, b0, b1, b2, b3):
     )
 
 
-@jit_inline
+@jit
 def quaternion_rate_scalar(q0, q1, q2, q3, p, q, r):
     """Quaternion kinematics ``q_dot = 1/2 q (x) [0, omega_body]``.
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit, jit_inline, jit_outlined
+from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.actuators import advance_servo, canard_effective, delay_line
 from tvc_gym.physics.aero import aero_force_moment
 from tvc_gym.physics.atmosphere import atmosphere_scalar
@@ -64,7 +64,7 @@ NH = 19
 SCRATCH_ROWS = 6  # k1..k4, stage state, held inputs
 
 
-@jit_inline
+@jit
 def thrust_lever_arm(p):
     """Vector from the CG to the thrust line (pivot plus offset), body axes [m]."""
     cg = p["cg_station_m"]

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_inline
+from tvc_gym.physics._jit import jit
 
 CELL_VOLTAGE_NOMINAL_V = 3.7
 """Nominal LiPo cell voltage [V] (6S = 22.2 V in the Mercury EDF data): ``voltage_ratio`` = 1."""
@@ -123,7 +123,7 @@ def advance_rotor(omega, omega_target, tau_up_s, tau_down_s, dt_s):
     return omega_new, (omega_new - omega) / dt_s
 
 
-@jit_inline
+@jit
 def thrust_from_rotor(omega, density_kg_m3, v_axial_m_s, p):
     """Thrust from rotor speed, air density and axial inflow speed.
 
@@ -152,7 +152,7 @@ def thrust_from_rotor(omega, density_kg_m3, v_axial_m_s, p):
     return t_static
 
 
-@jit_inline
+@jit
 def reaction_torque(thrust_n, ux, uy, uz, p):
     """Residual rotor reaction torque on the body, ``M = -s k_Q T u`` (after the stators).
 
@@ -171,7 +171,7 @@ def reaction_torque(thrust_n, ux, uy, uz, p):
     return q * ux, q * uy, q * uz
 
 
-@jit_inline
+@jit
 def rotor_momentum(omega, omega_dot, ux, uy, uz, dux, duy, duz, p):
     """Rotor angular momentum ``h = s I_r w u`` and its body-axes rate ``h' = s I_r (w' u + w u')``.
 

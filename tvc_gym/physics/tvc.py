@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_inline
+from tvc_gym.physics._jit import jit
 from tvc_gym.physics.params import GIMBAL_LIMIT_CONE, GIMBAL_ORDER_PITCH_YAW, GIMBAL_ORDER_YAW_PITCH
 
 _ORDERS = {"pitch_yaw": GIMBAL_ORDER_PITCH_YAW, "yaw_pitch": GIMBAL_ORDER_YAW_PITCH}
@@ -199,7 +199,7 @@ def limit_gimbal(gimbal_pitch_rad, gimbal_yaw_rad, shape, limit_rad):
     return k * t, k * e
 
 
-@jit_inline
+@jit
 def thrust_force_moment_scalar(thrust_n, ux, uy, uz, rx, ry, rz):
     """Thrust force and its moment about the CG: ``F = T u``, ``M = r x F``.
 
