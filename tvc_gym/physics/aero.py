@@ -141,6 +141,23 @@ def table_value(table, k, i, wi, j, wj):
 
 
 @jit
+def incidence(u_air, v_air, w_air):
+    """Incidence-plane flow geometry from the air-relative velocity in body axes [m/s].
+
+    Returns:
+        (airspeed_m_s, alpha_total_rad in [0, pi], sin_phi, cos_phi) with the incidence roll angle
+        ``phi' = atan2(v, w)`` given by its sine and cosine (no trigonometry; phi' = 0 when the
+        crossflow vanishes).
+    """
+    cross = math.sqrt(v_air * v_air + w_air * w_air)
+    airspeed = math.sqrt(u_air * u_air + cross * cross)
+    alpha_total = math.atan2(cross, u_air)
+    if cross > 0.0:
+        return airspeed, alpha_total, v_air / cross, w_air / cross
+    return airspeed, alpha_total, 0.0, 1.0
+
+
+@jit
 def air_data(u_air, v_air, w_air):
     """Airspeed and flow angles from the air-relative velocity in body axes [m/s].
 
@@ -148,9 +165,7 @@ def air_data(u_air, v_air, w_air):
         (airspeed_m_s, alpha_total_rad in [0, pi], phi_incidence_rad, alpha_rad, beta_rad), with
         ``alpha = atan2(w, u)`` and ``beta = asin(v / V)`` (both 0 at zero airspeed).
     """
-    cross = math.sqrt(v_air * v_air + w_air * w_air)
-    airspeed = math.sqrt(u_air * u_air + cross * cross)
-    alpha_total = math.atan2(cross, u_air)
+    airspeed, alpha_total, _, _ = incidence(u_air, v_air, w_air)
     phi_incidence = math.atan2(v_air, w_air)
     alpha = math.atan2(w_air, u_air)
     beta = 0.0
@@ -227,17 +242,9 @@ def aero_force_moment(
     Returns:
         (fx, fy, fz, mx, my, mz) [N], [N m]; all zero at zero airspeed.
     """
-    cross = math.sqrt(v_air * v_air + w_air * w_air)
-    airspeed = math.sqrt(u_air * u_air + cross * cross)
+    airspeed, alpha_total, sin_phi, cos_phi = incidence(u_air, v_air, w_air)
     if airspeed <= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    alpha_total = math.atan2(cross, u_air)
-    # sin and cos of the incidence roll angle phi' = atan2(v, w), without the trigonometry.
-    sin_phi = 0.0
-    cos_phi = 1.0
-    if cross > 0.0:
-        sin_phi = v_air / cross
-        cos_phi = w_air / cross
     mach = airspeed / speed_of_sound
     c_a, c_n, c_m, c_l_delta, c_lp, c_mq, c_n_delta, c_m_delta = coefficients_at(
         alpha_grid, mach_grid, table, alpha_total, mach

@@ -180,8 +180,12 @@ def full_derivative(x, held, p, alpha_grid, mach_grid, table, gravity, out):
 
 @jit
 def update_held_air(x, held, wind_ned, gust_rates):
-    """Atmosphere and wind at the current altitude, held over the substep."""
-    _, _, rho, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
+    """Atmosphere and wind at the current altitude, held over the substep.
+
+    Returns:
+        The static pressure [Pa] at that altitude (for derived outputs).
+    """
+    _, pressure, rho, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
     held[H_RHO] = rho
     held[H_SOUND] = sound
     held[H_WIND_N] = wind_ned[0]
@@ -190,6 +194,7 @@ def update_held_air(x, held, wind_ned, gust_rates):
     held[H_GUST_P] = gust_rates[0]
     held[H_GUST_Q] = gust_rates[1]
     held[H_GUST_R] = gust_rates[2]
+    return pressure
 
 
 @jit

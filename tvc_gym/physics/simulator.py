@@ -30,7 +30,6 @@ from tvc_gym.physics.actuators import canard_effective, servo_delay_steps, servo
 from tvc_gym.physics.aero import air_data
 from tvc_gym.physics.atmosphere import (
     G0,
-    atmosphere_scalar,
     calibrated_airspeed_scalar,
     impact_pressure_scalar,
 )
@@ -113,7 +112,7 @@ def _outputs_kernel(state, params, alpha, mach, table, wind, gust, scratch, out)
         x = state[i]
         p = params[i]
         held = scratch[i, 5]
-        model.update_held_air(x, held, wind[i], gust[i])
+        pressure = model.update_held_air(x, held, wind[i], gust[i])
         o = sx.SERVO_OUTPUT0
         c = o + sx.SERVO_CANARD0
         pitch, yaw = limit_gimbal(x[o], x[o + 1], p["gimbal_limit_shape"], p["gimbal_limit_rad"])
@@ -133,8 +132,8 @@ def _outputs_kernel(state, params, alpha, mach, table, wind, gust, scratch, out)
         airspeed, alpha_t, _, alpha_r, beta_r = air_data(
             x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd
         )
-        _, pressure, rho, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
-        mach_number = airspeed / sound
+        rho = held[model.H_RHO]
+        mach_number = airspeed / held[model.H_SOUND]
         roll, pitch_angle, yaw_angle = euler_zyx_from_quaternion_scalar(
             x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
         )
