@@ -82,7 +82,7 @@ def time_steps(
 
         sim._kernel = simulator._step_serial
         if field is not None:
-            field._kernel = wind._advance_serial
+            field._kernel = wind.advance_serial
     wall, cpu = [], []
     for run in range(runs + 1):
         sim.reset(

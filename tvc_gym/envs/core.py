@@ -1,9 +1,9 @@
 """The batched engine shared by the single env (N = 1) and the vector env.
 
 ``Engine`` owns the simulator, the measurement source and every per-vehicle array; a control step
-is three compiled calls (action map, ``Simulator.step``, ``kernels.observe_rows``) plus the
-sensor calls of the ``estimated``/``sensors`` sources. Resets work on any subset of rows, so the
-vector env autoresets finished vehicles without touching the others.
+is one compiled call, ``step_kernel.engine_step`` on a ``workspace`` handle of all of them
+(actions, wind, physics, sensors, AHRS, observation, reward, termination). Resets work on any
+subset of rows, so the vector env autoresets finished vehicles without touching the others.
 
 Seeding (ARCHITECTURE section 5): ``seed(rows, seeds)`` turns each seed into a vehicle's
 *episode stream* (``rng.seed_streams(seed, "episodes")``). Every reset of a row draws
@@ -23,18 +23,23 @@ from tvc_gym.config_wind import WindConfig
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import tasks as tk
+from tvc_gym.envs import workspace
 from tvc_gym.envs.layout import ACTION_NAMES, F_PREV_ACTION, NUM_MEASURED, ObservationLayout
 from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.sources import MeasurementSource, scaled_noise
 from tvc_gym.envs.starts import cached_vehicle, start_points
+from tvc_gym.envs.step_kernel import WIND_GUARDED, engine_step
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
 from tvc_gym.physics.actuators import servo_discretization
+from tvc_gym.physics.estimator import AttitudeEstimator
 from tvc_gym.physics.rng import next_uniform, seed_streams
-from tvc_gym.physics.simulator import Simulator
-from tvc_gym.physics.wind import WindField
+from tvc_gym.physics.sensors import SensorSuite
+from tvc_gym.physics.sensors_params import NOUT
+from tvc_gym.physics.simulator import NOUT_FLIGHT, Simulator
+from tvc_gym.physics.wind import WindField, coarse_step_warning
 from tvc_gym.randomization import wind_config
 
 WIND_CHOICES = ("turbulence_model", "intensity", "steady_speed_m_s", "direction_from_deg")
@@ -127,10 +132,6 @@ class Engine:
         # place), so a step does no attribute lookups.
         sim = self.sim
         self._sensing = source != "true"
-        self._map_args = (
-            self._mode, self._center, self._low, self._high, self._roll_range, sim.params,
-            self._commands, self.clipped,
-        )  # fmt: skip
         self._randomized = bool(
             self.sampler.size or self.noise_dist is not None or self.wind_random is not None
         )
@@ -146,6 +147,71 @@ class Engine:
             self.layout.columns, self._bounds, self._features, self._truth, self.obs, self.terms,
             self.reward, self.code, self.truncated,
         )  # fmt: skip
+        self._flight = np.zeros((n, NOUT_FLIGHT))
+        self._imu_inputs = np.zeros((2, n, 3))  # specific force, angular acceleration
+        self._raw = np.zeros((n, NOUT))
+        self._estimate = np.zeros((n, 16))
+        self._reset_once = np.zeros(n, dtype=np.bool_)
+        self._all_reset = False
+        self._wind_warned = False
+        self._ws = None
+        self._ws_owned = ()
+        self._bind_workspace()
+
+    def _owned_arrays(self) -> tuple:
+        """The owners' arrays that a reset may reallocate (the workspace holds them)."""
+        wind, suite = self.wind, self.source.suite
+        return (
+            None if wind is None else wind._gusts,
+            None if wind is None else wind._data,
+            None if suite is None else suite._lines,
+            self.sim._buffers,
+        )
+
+    def _bind_workspace(self) -> None:
+        """(Re)build the ``workspace`` handle of every array ``engine_step`` uses."""
+        sim, n = self.sim, self.num_envs
+        wind = self.wind if self.wind is not None else WindField(None, 1, self.control_dt_s)
+        source = self.source
+        suite = source.suite
+        if suite is None:
+            suite = SensorSuite(self.config.sensors, 1, self.control_dt_s)
+        estimator = source.estimator
+        if estimator is None:
+            estimator = AttitudeEstimator(self.config.estimator, 1)
+        values = {
+            "parallel": n >= PARALLEL_MIN_VEHICLES,
+            "source": kn.SOURCE_CODES[self.config.observation.source],
+            "has_wind": self.wind is not None,
+            "rows": self.rows,
+            "mode": self._mode, "center": self._center, "low": self._low, "high": self._high,
+            "roll_range": self._roll_range, "commands": self._commands, "clipped": self.clipped,
+            "state": sim.state, "last_commands": sim._commands, "params": sim.params,
+            "alpha_grid": sim._alpha, "mach_grid": sim._mach, "table": sim._table,
+            "coeffs": sim._coeffs, "delays": sim._delays, "buffers": sim._buffers,
+            "heads": sim._heads, "wind": sim.wind_ned_m_s, "gust": sim.gust_rates_body_rad_s,
+            "gravity": sim.gravity_m_s2, "dt": sim.dt_s, "substeps": sim.substeps,
+            "rigid_substeps": sim.rigid_substeps, "integrator": sim._integrator_id,
+            "scratch": sim._scratch, "trace": sim._trace, "diverged": sim.diverged,
+            "flight": self._flight,
+            "wind_params": wind._params, "wind_gusts": wind._gusts, "wind_data": wind._data,
+            "wind_rng": wind._rng, "wind_dt": wind.control_dt_s, "wind_flags": wind._flags,
+            "sensor_params": suite.params, "sensor_dyn": suite._dyn,
+            "sensor_clock": suite._clock, "sensor_lines": suite._lines,
+            "sensor_streams": suite._streams, "specific_force": self._imu_inputs[0],
+            "angular_accel": self._imu_inputs[1], "raw": self._raw,
+            "est_params": estimator._params, "est_state": estimator._est,
+            "est_cov": estimator._cov, "est_work": estimator._work, "est_vec": estimator._vec,
+            "est_ready": estimator._ready, "control_dt": self.control_dt_s,
+            "estimate": self._estimate,
+            "measured": self._measured, "previous": self._previous, "reference": self.reference,
+            "task": self.task, "steps": self.steps, "settings": self._settings,
+            "columns": self.layout.columns, "bounds": self._bounds, "features": self._features,
+            "truth": self._truth, "obs": self.obs, "terms": self.terms, "reward": self.reward,
+            "code": self.code, "truncated": self.truncated,
+        }  # fmt: skip
+        self._ws = workspace.build(values)
+        self._ws_owned = self._owned_arrays()
 
     # -- seeding and resets -----------------------------------------------------------------
 
@@ -200,6 +266,12 @@ class Engine:
             self.source.reset_rows(rows, seeds, configs, start[:, sx.Q_BODY_TO_NED])
             self.source.ideal_rows(self.sim, rows, self._measured)
         kn.observe_rows(rows, kn.MODE_RESET, *self._step_args[2:])
+        if not self._all_reset:
+            self._reset_once[rows] = True
+            self._all_reset = bool(self._reset_once.all())
+        owned = self._owned_arrays()
+        if any(a is not b for a, b in zip(owned, self._ws_owned, strict=True)):
+            self._bind_workspace()
 
     def _sample_parameters(self, states: np.ndarray):
         """Parameters, sensor-noise scale and wind choice from the parameters streams."""
@@ -258,19 +330,21 @@ class Engine:
         Raises:
             ValueError: wrong shape, or a NaN/inf action (naming the env and the action).
         """
-        a = np.asarray(actions, dtype=np.float64)
+        a = np.ascontiguousarray(actions, dtype=np.float64)
         if a.shape != self.clipped.shape:
             raise ValueError(
                 f"actions must have shape {self.clipped.shape} "
                 f"({', '.join(self.action_names)}), got {np.shape(actions)}"
             )
-        bad = act.map_actions(a, *self._map_args)
-        if bad >= 0:
-            self._bad_action(a, bad)
-        self.sim.step(self._commands)
-        if self._sensing:
-            self.source.measure(self.sim, self._measured)
-        kn.observe_rows(*self._step_args)
+        if not self._all_reset:
+            raise RuntimeError("every row must be reset before the first step")
+        result = engine_step(self._ws, a)
+        if result >= 0:
+            self._bad_action(a, result)
+        self.sim.time_s += self.control_dt_s
+        if result == WIND_GUARDED and not self._wind_warned:
+            self._wind_warned = True
+            coarse_step_warning("WindField.advance", self.control_dt_s)
 
     def _bad_action(self, a: np.ndarray, bad: int) -> None:
         i, j = divmod(bad, a.shape[1])

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from tvc_gym.envs import layout as lay
@@ -22,7 +23,7 @@ from tvc_gym.envs import tasks as tk
 from tvc_gym.envs.rewards import NW, reward_terms
 from tvc_gym.envs.termination import NL, termination_code
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics._jit import jit, jit_parallel
 from tvc_gym.physics.aero import air_data
 from tvc_gym.physics.frames import (
     euler_zyx_from_quaternion_scalar,
@@ -130,6 +131,106 @@ def _error(r0, r1, r2, r3, q0, q1, q2, q3):
 
 
 @jit
+def observe_row(
+    i, mode, state, wind, measured, actions, previous, reference, task, steps, diverged,
+    settings, columns, bounds, features, truth, obs, terms, reward, code, truncated,
+):  # fmt: skip
+    """Row ``i`` of ``observe_rows`` (the same arguments, with one vehicle index)."""
+    dt = settings[E_DT]
+    source = settings[E_SOURCE]
+    weights = settings[E_WEIGHTS:E_LIMITS]
+    limits = settings[E_LIMITS:]
+    x = state[i]
+    row = task[i]
+    f = features[i]
+    if mode == MODE_STEP:
+        steps[i] += 1
+    t = steps[i] * dt
+    kick = row[tk.T_KICK_TIME]
+    if mode == MODE_STEP and t - dt < kick <= t:
+        for k in range(3):
+            x[sx.OMEGA_P + k] += row[tk.T_KICK_RATE + k]
+    r0, r1, r2, r3 = tk.reference_attitude(reference[i], row, t, f[lay.F_REF : lay.F_REF + 3])
+    q0, q1, q2, q3 = x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
+    err = truth[i]
+    err[X_ERROR], err[X_ERROR + 1], err[X_ERROR + 2] = _error(r0, r1, r2, r3, q0, q1, q2, q3)
+    wn, we, wd = rotate_ned_to_body(q0, q1, q2, q3, wind[i, 0], wind[i, 1], wind[i, 2])
+    airspeed, _, _, alpha, beta = air_data(x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd)
+    altitude = -x[sx.POS_D]
+    vn, ve, vd = rotate_body_to_ned(q0, q1, q2, q3, x[sx.VEL_U], x[sx.VEL_V], x[sx.VEL_W])
+    err[X_VELOCITY], err[X_VELOCITY + 1], err[X_VELOCITY + 2] = vn, ve, vd
+    distance = 0.0
+    for k in range(3):
+        d = x[sx.POS_N + k] - row[tk.T_POSITION + k]
+        err[X_POSITION + k] = d
+        distance += d * d
+    distance = math.sqrt(distance)
+    m = measured[i]
+    if source == 0:
+        mq0, mq1, mq2, mq3 = q0, q1, q2, q3
+        omega0, omega1, omega2 = x[sx.OMEGA_P], x[sx.OMEGA_Q], x[sx.OMEGA_R]
+        m_airspeed = airspeed
+        m_altitude = altitude
+    else:
+        mq0, mq1, mq2, mq3 = m[lay.M_Q], m[lay.M_Q + 1], m[lay.M_Q + 2], m[lay.M_Q + 3]
+        omega0, omega1, omega2 = m[lay.M_OMEGA], m[lay.M_OMEGA + 1], m[lay.M_OMEGA + 2]
+        m_airspeed = m[lay.M_AIRSPEED]
+        m_altitude = m[lay.M_ALTITUDE]
+    a = lay.F_ATT_ERR
+    f[a], f[a + 1], f[a + 2] = _error(r0, r1, r2, r3, mq0, mq1, mq2, mq3)
+    f[lay.F_OMEGA], f[lay.F_OMEGA + 1], f[lay.F_OMEGA + 2] = omega0, omega1, omega2
+    f[lay.F_Q], f[lay.F_Q + 1], f[lay.F_Q + 2], f[lay.F_Q + 3] = mq0, mq1, mq2, mq3
+    e = lay.F_EULER
+    f[e], f[e + 1], f[e + 2] = euler_zyx_from_quaternion_scalar(mq0, mq1, mq2, mq3)
+    f[lay.F_AIRSPEED] = m_airspeed
+    f[lay.F_AIRSPEED_ERR] = m_airspeed - row[tk.T_AIRSPEED]
+    f[lay.F_ALT_ERR] = m_altitude - row[tk.T_ALTITUDE]
+    for k in range(3):
+        f[lay.F_POS_ERR + k] = err[X_POSITION + k]
+        f[lay.F_VEL + k] = err[X_VELOCITY + k]
+        f[lay.F_GYRO + k] = m[lay.M_OMEGA + k]
+        f[lay.F_ACCEL + k] = m[lay.M_ACCEL + k]
+        f[lay.F_MAG + k] = m[lay.M_MAG + k]
+    f[lay.F_ALPHA] = alpha
+    f[lay.F_BETA] = beta
+    width = actions.shape[1]
+    for k in range(width):
+        f[lay.F_PREV_ACTION + k] = actions[i, k] if mode == MODE_STEP else 0.0
+    finite = diverged[i] == 0
+    o = obs[i]
+    for d in range(columns.shape[0]):
+        v = f[columns[d]]
+        if not math.isfinite(v):
+            finite = False
+            v = 0.0
+        b = bounds[d]
+        o[d] = min(b, max(-b, v))
+    if mode == MODE_STEP:
+        c = termination_code(
+            finite, altitude, err[X_ERROR : X_ERROR + 3], x[sx.OMEGA_P : sx.OMEGA_R + 1],
+            airspeed, distance, limits,
+        )  # fmt: skip
+        code[i] = c
+        reward[i] = reward_terms(
+            c, err[X_ERROR : X_ERROR + 3], x[sx.OMEGA_P : sx.OMEGA_R + 1],
+            airspeed - row[tk.T_AIRSPEED], altitude - row[tk.T_ALTITUDE],
+            err[X_POSITION : X_POSITION + 3], err[X_VELOCITY : X_VELOCITY + 3], actions[i],
+            previous[i], weights, terms[i],
+        )  # fmt: skip
+        truncated[i] = c == 0 and steps[i] >= settings[E_MAX_STEPS]
+        for k in range(width):
+            previous[i, k] = actions[i, k]
+    else:
+        code[i] = 0
+        reward[i] = 0.0
+        truncated[i] = False
+        for k in range(terms.shape[1]):
+            terms[i, k] = 0.0
+        for k in range(width):
+            previous[i, k] = 0.0
+
+
+@jit
 def observe_rows(
     rows, mode, state, wind, measured, actions, previous, reference, task, steps, diverged,
     settings, columns, bounds, features, truth, obs, terms, reward, code, truncated,
@@ -159,100 +260,26 @@ def observe_rows(
         code: (N,) int64 out: termination reason codes.
         truncated: (N,) bool out.
     """
-    dt = settings[E_DT]
-    source = settings[E_SOURCE]
-    weights = settings[E_WEIGHTS:E_LIMITS]
-    limits = settings[E_LIMITS:]
     for j in range(rows.shape[0]):
-        i = rows[j]
-        x = state[i]
-        row = task[i]
-        f = features[i]
-        if mode == MODE_STEP:
-            steps[i] += 1
-        t = steps[i] * dt
-        kick = row[tk.T_KICK_TIME]
-        if mode == MODE_STEP and t - dt < kick <= t:
-            for k in range(3):
-                x[sx.OMEGA_P + k] += row[tk.T_KICK_RATE + k]
-        r0, r1, r2, r3 = tk.reference_attitude(reference[i], row, t, f[lay.F_REF : lay.F_REF + 3])
-        q0, q1, q2, q3 = x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
-        err = truth[i]
-        err[X_ERROR], err[X_ERROR + 1], err[X_ERROR + 2] = _error(r0, r1, r2, r3, q0, q1, q2, q3)
-        wn, we, wd = rotate_ned_to_body(q0, q1, q2, q3, wind[i, 0], wind[i, 1], wind[i, 2])
-        airspeed, _, _, alpha, beta = air_data(x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd)
-        altitude = -x[sx.POS_D]
-        vn, ve, vd = rotate_body_to_ned(q0, q1, q2, q3, x[sx.VEL_U], x[sx.VEL_V], x[sx.VEL_W])
-        err[X_VELOCITY], err[X_VELOCITY + 1], err[X_VELOCITY + 2] = vn, ve, vd
-        distance = 0.0
-        for k in range(3):
-            d = x[sx.POS_N + k] - row[tk.T_POSITION + k]
-            err[X_POSITION + k] = d
-            distance += d * d
-        distance = math.sqrt(distance)
-        m = measured[i]
-        if source == 0:
-            mq0, mq1, mq2, mq3 = q0, q1, q2, q3
-            omega0, omega1, omega2 = x[sx.OMEGA_P], x[sx.OMEGA_Q], x[sx.OMEGA_R]
-            m_airspeed = airspeed
-            m_altitude = altitude
-        else:
-            mq0, mq1, mq2, mq3 = m[lay.M_Q], m[lay.M_Q + 1], m[lay.M_Q + 2], m[lay.M_Q + 3]
-            omega0, omega1, omega2 = m[lay.M_OMEGA], m[lay.M_OMEGA + 1], m[lay.M_OMEGA + 2]
-            m_airspeed = m[lay.M_AIRSPEED]
-            m_altitude = m[lay.M_ALTITUDE]
-        a = lay.F_ATT_ERR
-        f[a], f[a + 1], f[a + 2] = _error(r0, r1, r2, r3, mq0, mq1, mq2, mq3)
-        f[lay.F_OMEGA], f[lay.F_OMEGA + 1], f[lay.F_OMEGA + 2] = omega0, omega1, omega2
-        f[lay.F_Q], f[lay.F_Q + 1], f[lay.F_Q + 2], f[lay.F_Q + 3] = mq0, mq1, mq2, mq3
-        e = lay.F_EULER
-        f[e], f[e + 1], f[e + 2] = euler_zyx_from_quaternion_scalar(mq0, mq1, mq2, mq3)
-        f[lay.F_AIRSPEED] = m_airspeed
-        f[lay.F_AIRSPEED_ERR] = m_airspeed - row[tk.T_AIRSPEED]
-        f[lay.F_ALT_ERR] = m_altitude - row[tk.T_ALTITUDE]
-        for k in range(3):
-            f[lay.F_POS_ERR + k] = err[X_POSITION + k]
-            f[lay.F_VEL + k] = err[X_VELOCITY + k]
-            f[lay.F_GYRO + k] = m[lay.M_OMEGA + k]
-            f[lay.F_ACCEL + k] = m[lay.M_ACCEL + k]
-            f[lay.F_MAG + k] = m[lay.M_MAG + k]
-        f[lay.F_ALPHA] = alpha
-        f[lay.F_BETA] = beta
-        width = actions.shape[1]
-        for k in range(width):
-            f[lay.F_PREV_ACTION + k] = actions[i, k] if mode == MODE_STEP else 0.0
-        finite = diverged[i] == 0
-        o = obs[i]
-        for d in range(columns.shape[0]):
-            v = f[columns[d]]
-            if not math.isfinite(v):
-                finite = False
-                v = 0.0
-            b = bounds[d]
-            o[d] = min(b, max(-b, v))
-        if mode == MODE_STEP:
-            c = termination_code(
-                finite, altitude, err[X_ERROR : X_ERROR + 3], x[sx.OMEGA_P : sx.OMEGA_R + 1],
-                airspeed, distance, limits,
-            )  # fmt: skip
-            code[i] = c
-            reward[i] = reward_terms(
-                c, err[X_ERROR : X_ERROR + 3], x[sx.OMEGA_P : sx.OMEGA_R + 1],
-                airspeed - row[tk.T_AIRSPEED], altitude - row[tk.T_ALTITUDE],
-                err[X_POSITION : X_POSITION + 3], err[X_VELOCITY : X_VELOCITY + 3], actions[i],
-                previous[i], weights, terms[i],
-            )  # fmt: skip
-            truncated[i] = c == 0 and steps[i] >= settings[E_MAX_STEPS]
-            for k in range(width):
-                previous[i, k] = actions[i, k]
-        else:
-            code[i] = 0
-            reward[i] = 0.0
-            truncated[i] = False
-            for k in range(terms.shape[1]):
-                terms[i, k] = 0.0
-            for k in range(width):
-                previous[i, k] = 0.0
+        observe_row(
+            rows[j], mode, state, wind, measured, actions, previous, reference, task, steps,
+            diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
+            truncated,
+        )  # fmt: skip
+
+
+@jit_parallel
+def observe_all_parallel(
+    mode, state, wind, measured, actions, previous, reference, task, steps, diverged,
+    settings, columns, bounds, features, truth, obs, terms, reward, code, truncated,
+):  # fmt: skip
+    """``observe_rows`` over every row, threaded (large batches; same results row by row)."""
+    for k in numba.prange(state.shape[0]):
+        observe_row(
+            np.int64(k), mode, state, wind, measured, actions, previous, reference, task, steps,
+            diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
+            truncated,
+        )  # fmt: skip
 
 
 @jit

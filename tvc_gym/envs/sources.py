@@ -1,5 +1,9 @@
 """Observation sources: what the flight computer measures, filled into the engine's array.
 
+``MeasurementSource`` owns the sensors and the AHRS of a source and does their resets; the step
+runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_MEASURED``)
+``measured`` array:
+
 - ``true``: nothing to do; the kernel reads the true state (privileged).
 - ``estimated`` (default): ``SensorSuite`` + ``AttitudeEstimator``: attitude and bias-corrected
   rates from the AHRS, calibrated airspeed from the pitot, barometric altitude.
@@ -105,26 +109,6 @@ class MeasurementSource:
         rotate_field(x, self._field_ned, field_body)
         m[:, lay.M_MAG : lay.M_MAG + 3] = field_body
         measured[rows] = m
-
-    def measure(self, sim, measured: np.ndarray) -> None:
-        """Sample every vehicle after a physics step and fill ``measured`` (N, NUM_MEASURED)."""
-        if self.suite is None:
-            return
-        out = sim.outputs()
-        readings = self.suite.measure(
-            sim.time_s, sim.state, out.specific_force_body_m_s2, out.angular_accel_body_rad_s2,
-            sim.wind_ned_m_s,
-        )  # fmt: skip
-        measured[:, lay.M_AIRSPEED] = readings.calibrated_airspeed_m_s
-        measured[:, lay.M_ALTITUDE] = readings.baro_altitude_m
-        measured[:, lay.M_ACCEL : lay.M_ACCEL + 3] = readings.accel_m_s2
-        measured[:, lay.M_MAG : lay.M_MAG + 3] = readings.mag
-        if self.estimator is None:
-            measured[:, lay.M_OMEGA : lay.M_OMEGA + 3] = readings.gyro_rad_s
-            return
-        est = self.estimator.update(readings, self.control_dt_s)
-        measured[:, lay.M_Q : lay.M_Q + 4] = est.q_body_to_ned
-        measured[:, lay.M_OMEGA : lay.M_OMEGA + 3] = est.omega_body_rad_s
 
     def describe(self, i: int) -> dict | None:
         """The sensor suite's record of vehicle i (seed, configuration, turn-on draws)."""

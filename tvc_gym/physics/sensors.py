@@ -201,14 +201,16 @@ def measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular
 
 
 @jit
-def _measure_serial(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
+def measure_serial(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
+    """``measure_vehicle`` for every vehicle (the arrays of ``SensorSuite``)."""
     for i in range(state.shape[0]):
         measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel, wind,
                         out)  # fmt: skip
 
 
 @jit_parallel
-def _measure_parallel(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
+def measure_parallel(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
+    """``measure_serial``, threaded (same results, vehicle by vehicle)."""
     for k in numba.prange(state.shape[0]):
         i = np.int64(k)  # prange's index is unsigned: one specialisation for both drivers
         measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel, wind,
@@ -280,7 +282,7 @@ class SensorSuite:
         self._clock = np.zeros((n, 2), dtype=np.int64)
         self._streams = np.zeros((n, NUM_STREAMS), dtype=np.uint64)
         self._lines = np.zeros((n, NUM_SENSORS, self._line_length(), 3))
-        self._kernel = _measure_parallel if n >= PARALLEL_MIN_VEHICLES else _measure_serial
+        self._kernel = measure_parallel if n >= PARALLEL_MIN_VEHICLES else measure_serial
 
     def _line_length(self) -> int:
         return int(self.params["delay_samples"].max()) + 1

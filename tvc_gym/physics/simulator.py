@@ -110,50 +110,74 @@ class FlightOutputs(NamedTuple):
     angular_accel_body_rad_s2: np.ndarray  # (N, 3) d(omega_body)/dt
 
 
+# Columns of the (N, NOUT_FLIGHT) array of ``flight_outputs`` (``FlightOutputs`` is built on it).
+O_ALTITUDE, O_AIRSPEED, O_CAS, O_MACH, O_QBAR, O_ALPHA, O_BETA, O_ALPHA_TOTAL = range(8)
+O_EULER = 8  # 3: roll, pitch, yaw
+O_THRUST = 11
+O_GIMBAL = 12  # 2: pitch, yaw
+O_LOAD = 14  # 3: specific force / g0, body axes
+O_ANGULAR_ACCEL = 17  # 3: d(omega_body)/dt
+NOUT_FLIGHT = 20
+
+
 @jit
-def _outputs_kernel(state, params, alpha, mach, table, wind, gust, gravity, scratch, out):
+def flight_output_row(i, state, params, alpha, mach, table, wind, gust, gravity, scratch, out):
+    """Vehicle ``i``'s derived flight quantities into ``out[i]`` (columns ``O_*``)."""
+    x = state[i]
+    p = params[i]
+    held = scratch[i, 5]
+    pressure, pitch, yaw = model.set_held_from_state(x, held, p, wind[i], gust[i], 0.0, 0.0, 0.0)
+    rates = scratch[i, 0]
+    fx, fy, fz, thrust = model.full_derivative(x, held, p, alpha, mach, table, gravity, rates)
+    wn, we, wd = rotate_ned_to_body(
+        x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3], wind[i, 0], wind[i, 1], wind[i, 2]
+    )
+    airspeed, alpha_t, _, alpha_r, beta_r = air_data(
+        x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd
+    )
+    rho = held[model.H_RHO]
+    mach_number = airspeed / held[model.H_SOUND]
+    roll, pitch_angle, yaw_angle = euler_zyx_from_quaternion_scalar(
+        x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
+    )
+    weight = p["mass_kg"] * G0
+    row = out[i]
+    row[O_ALTITUDE] = -x[sx.POS_D]
+    row[O_AIRSPEED] = airspeed
+    row[O_CAS] = calibrated_airspeed_scalar(impact_pressure_scalar(pressure, mach_number))
+    row[O_MACH] = mach_number
+    row[O_QBAR] = 0.5 * rho * airspeed * airspeed
+    row[O_ALPHA] = alpha_r
+    row[O_BETA] = beta_r
+    row[O_ALPHA_TOTAL] = alpha_t
+    row[O_EULER] = roll
+    row[O_EULER + 1] = pitch_angle
+    row[O_EULER + 2] = yaw_angle
+    row[O_THRUST] = thrust
+    row[O_GIMBAL] = pitch
+    row[O_GIMBAL + 1] = yaw
+    row[O_LOAD] = fx / weight
+    row[O_LOAD + 1] = fy / weight
+    row[O_LOAD + 2] = fz / weight
+    row[O_ANGULAR_ACCEL] = rates[sx.OMEGA_P]
+    row[O_ANGULAR_ACCEL + 1] = rates[sx.OMEGA_Q]
+    row[O_ANGULAR_ACCEL + 2] = rates[sx.OMEGA_R]
+
+
+@jit
+def flight_outputs_serial(state, params, alpha, mach, table, wind, gust, gravity, scratch, out):
+    """``flight_output_row`` for every vehicle."""
     for i in range(state.shape[0]):
-        x = state[i]
-        p = params[i]
-        held = scratch[i, 5]
-        pressure, pitch, yaw = model.set_held_from_state(
-            x, held, p, wind[i], gust[i], 0.0, 0.0, 0.0
+        flight_output_row(i, state, params, alpha, mach, table, wind, gust, gravity, scratch, out)
+
+
+@jit_parallel
+def flight_outputs_parallel(state, params, alpha, mach, table, wind, gust, gravity, scratch, out):
+    """``flight_output_row`` for every vehicle, threaded (same results, vehicle by vehicle)."""
+    for k in numba.prange(state.shape[0]):
+        flight_output_row(
+            np.int64(k), state, params, alpha, mach, table, wind, gust, gravity, scratch, out
         )
-        rates = scratch[i, 0]
-        fx, fy, fz, thrust = model.full_derivative(x, held, p, alpha, mach, table, gravity, rates)
-        wn, we, wd = rotate_ned_to_body(
-            x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3], wind[i, 0], wind[i, 1], wind[i, 2]
-        )
-        airspeed, alpha_t, _, alpha_r, beta_r = air_data(
-            x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd
-        )
-        rho = held[model.H_RHO]
-        mach_number = airspeed / held[model.H_SOUND]
-        roll, pitch_angle, yaw_angle = euler_zyx_from_quaternion_scalar(
-            x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3]
-        )
-        weight = p["mass_kg"] * G0
-        row = out[i]
-        row[0] = -x[sx.POS_D]
-        row[1] = airspeed
-        row[2] = calibrated_airspeed_scalar(impact_pressure_scalar(pressure, mach_number))
-        row[3] = mach_number
-        row[4] = 0.5 * rho * airspeed * airspeed
-        row[5] = alpha_r
-        row[6] = beta_r
-        row[7] = alpha_t
-        row[8] = roll
-        row[9] = pitch_angle
-        row[10] = yaw_angle
-        row[11] = thrust
-        row[12] = pitch
-        row[13] = yaw
-        row[14] = fx / weight
-        row[15] = fy / weight
-        row[16] = fz / weight
-        row[17] = rates[sx.OMEGA_P]
-        row[18] = rates[sx.OMEGA_Q]
-        row[19] = rates[sx.OMEGA_R]
 
 
 class Simulator:
@@ -242,7 +266,9 @@ class Simulator:
         self._scratch = np.zeros((n, model.SCRATCH_ROWS, max(sx.NX_RIGID, model.NH)))
         self._commands = np.zeros((n, sx.NU))
         self._trace = np.zeros((n, model.NE, self.rigid_substeps + 1))
-        self._kernel = _step_parallel if n >= PARALLEL_MIN_VEHICLES else _step_serial
+        threaded = n >= PARALLEL_MIN_VEHICLES
+        self._kernel = _step_parallel if threaded else _step_serial
+        self._outputs_kernel = flight_outputs_parallel if threaded else flight_outputs_serial
         self.time_s = 0.0
         if wind is not None:
             if wind.num_vehicles != n:
@@ -367,29 +393,30 @@ class Simulator:
 
     def outputs(self) -> FlightOutputs:
         """Derived flight quantities at the current state (alpha, beta, CAS, Mach, load factor)."""
-        out = np.empty((self.num_vehicles, 20))
-        _outputs_kernel(
+        out = np.empty((self.num_vehicles, NOUT_FLIGHT))
+        self._outputs_kernel(
             self.state, self.params, self._alpha, self._mach, self._table, self.wind_ned_m_s,
             self.gust_rates_body_rad_s, self.gravity_m_s2, self._scratch, out,
         )  # fmt: skip
+        load = out[:, O_LOAD : O_LOAD + 3]
         return FlightOutputs(
             time_s=self.time_s,
-            altitude_m=out[:, 0],
-            airspeed_m_s=out[:, 1],
-            calibrated_airspeed_m_s=out[:, 2],
-            mach=out[:, 3],
-            dynamic_pressure_pa=out[:, 4],
-            alpha_rad=out[:, 5],
-            beta_rad=out[:, 6],
-            alpha_total_rad=out[:, 7],
-            euler_rad=out[:, 8:11],
-            thrust_n=out[:, 11],
-            gimbal_rad=out[:, 12:14],
+            altitude_m=out[:, O_ALTITUDE],
+            airspeed_m_s=out[:, O_AIRSPEED],
+            calibrated_airspeed_m_s=out[:, O_CAS],
+            mach=out[:, O_MACH],
+            dynamic_pressure_pa=out[:, O_QBAR],
+            alpha_rad=out[:, O_ALPHA],
+            beta_rad=out[:, O_BETA],
+            alpha_total_rad=out[:, O_ALPHA_TOTAL],
+            euler_rad=out[:, O_EULER : O_EULER + 3],
+            thrust_n=out[:, O_THRUST],
+            gimbal_rad=out[:, O_GIMBAL : O_GIMBAL + 2],
             canard_rad=self.state[:, sx.SERVO_OUTPUT][:, sx.SERVO_CANARD0 :].copy(),
-            load_factor_body=out[:, 14:17],
-            load_factor=-out[:, 16],
-            specific_force_body_m_s2=out[:, 14:17] * G0,
-            angular_accel_body_rad_s2=out[:, 17:20],
+            load_factor_body=load,
+            load_factor=-out[:, O_LOAD + 2],
+            specific_force_body_m_s2=load * G0,
+            angular_accel_body_rad_s2=out[:, O_ANGULAR_ACCEL : O_ANGULAR_ACCEL + 3],
         )
 
 

@@ -165,7 +165,8 @@ def wind_vehicle(x, p, gusts, data, rng, i, dt, flags, out_wind, out_rates):
 
 
 @jit
-def _advance_serial(state, params, gusts, data, rng, dt, flags, out_wind, out_rates):
+def advance_serial(state, params, gusts, data, rng, dt, flags, out_wind, out_rates):
+    """``wind_vehicle`` for every vehicle; returns how many are on the coarse-step guard."""
     guarded = 0
     for i in range(state.shape[0]):
         wind_vehicle(
@@ -176,7 +177,8 @@ def _advance_serial(state, params, gusts, data, rng, dt, flags, out_wind, out_ra
 
 
 @jit_parallel
-def _advance_parallel(state, params, gusts, data, rng, dt, flags, out_wind, out_rates):
+def advance_parallel(state, params, gusts, data, rng, dt, flags, out_wind, out_rates):
+    """``advance_serial``, threaded (same results, vehicle by vehicle)."""
     for j in numba.prange(state.shape[0]):
         i = np.int64(j)  # prange counts in uint64: one compiled signature for all callers
         wind_vehicle(
@@ -212,7 +214,7 @@ class WindField:
         self._rng = np.zeros(n, dtype=np.uint64)
         self._seeds = [0] * n
         self._warned = False
-        self._kernel = _advance_parallel if n >= PARALLEL_MIN_VEHICLES else _advance_serial
+        self._kernel = advance_parallel if n >= PARALLEL_MIN_VEHICLES else advance_serial
         self.reset(range(n))
 
     @property
