@@ -13,6 +13,7 @@ from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.vector import TvcVectorEnv
 from tvc_gym.physics.actuators import servo_discretization
 from tvc_gym.physics.rng import seed_streams
+from tvc_gym.physics.sensors import SensorSuite
 from tvc_gym.randomization import INTENSITIES, TURBULENCE_MODELS, RandomizationConfig
 from tvc_gym.vehicle import load_vehicle
 
@@ -109,10 +110,22 @@ def test_servo_dynamics_follow_the_parameters(trained):
 def test_sensor_noise_and_wind_are_randomized_per_vehicle(trained):
     engine = trained.engine
     suite = engine.source.suite
-    nominal = engine.config.sensors.imu.gyro.noise_density_deg_s_rthz
+    reference = SensorSuite(engine.config.sensors, 1, engine.control_dt_s)
+    reference.reset([0])
+    nominal, p0 = reference.describe(0), reference.params[0]
     for i in (0, 1, 2):
-        gyro = suite.describe(i)["config"]["imu"]["gyro"]["noise_density_deg_s_rthz"]
-        assert gyro == pytest.approx(nominal * engine.record_noise_scale[i], rel=1e-12)
+        described = suite.describe(i)
+        scale = engine.record_noise_scale[i]
+        assert described["noise_scale"] == scale
+        for key in ("gyro_white_noise_std_rad_s", "accel_white_noise_std_m_s2"):
+            assert described[key] == pytest.approx(nominal[key] * scale, rel=1e-12)
+        p, p0 = (
+            suite.params[i],
+            SensorSuite(engine.config.sensors, 1, engine.control_dt_s).params[0],
+        )
+        for key in ("mag_white_std_ut", "baro_white_std_pa", "pitot_white_std_pa"):
+            assert p[key] == pytest.approx(p0[key] * scale, rel=1e-12)
+        assert p["imu_gm_sigma"][0] == p0["imu_gm_sigma"][0]  # only white noise is scaled
     scales = engine.record_noise_scale
     assert 1 / 1.5 <= scales.min() and scales.max() <= 1.5
     chosen = engine.record_wind

@@ -84,3 +84,31 @@ def test_plain_python_gives_identical_draws():
     for _ in range(3):
         rng.fill_normal(states, out)
     assert result.stdout.strip() == f"{out.tolist()!r} {states.tolist()!r}"
+
+
+def test_seeding_neighbouring_seeds_gives_unrelated_streams():
+    """Seeds 0..19999 under two names: all 40 000 start states distinct, and the first uniform of
+    each stream is uniform across seeds (KS) and uncorrelated between neighbouring seeds and
+    between the two names (|r| < 4.5 / sqrt(n) = 0.032, a 4.5-sigma bound)."""
+    seeds = np.arange(20_000)
+    a = rng.seed_streams(seeds, "alpha")
+    b = rng.seed_streams(seeds, "beta")
+    assert np.unique(np.concatenate([a, b])).size == 2 * seeds.size
+    first_a = np.array([rng.next_uniform(a, i) for i in range(seeds.size)])
+    first_b = np.array([rng.next_uniform(b, i) for i in range(seeds.size)])
+    assert stats.kstest(first_a, "uniform").pvalue > 1e-3
+    bound = 4.5 / np.sqrt(seeds.size)
+    assert abs(np.corrcoef(first_a[:-1], first_a[1:])[0, 1]) < bound
+    assert abs(np.corrcoef(first_a, first_b)[0, 1]) < bound
+
+
+def test_seed_arrays_equal_seed_lists_and_columns_differ():
+    seeds = [0, 7, 2**63 + 5]
+    lists = rng.seed_streams(seeds, "s", count=3)
+    np.testing.assert_array_equal(rng.seed_streams(np.array(seeds, dtype=np.uint64), "s", 3), lists)
+    np.testing.assert_array_equal(rng.seed_streams(np.array([0, 7]), "s", 3), lists[:2])
+    assert np.unique(lists).size == lists.size
+    with pytest.raises(ValueError):
+        rng.seed_streams([2**64], "s")
+    with pytest.raises(ValueError):
+        rng.seed_streams(np.array([-3]), "s")

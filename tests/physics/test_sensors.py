@@ -83,8 +83,9 @@ def test_accelerometer_reads_one_g_up_at_rest(q, axis):
     """+1 g of specific force along the body axis that points up, with and without noise.
 
     Ideal: equal to g0 times that axis to rounding (1e-12). Default noise: the mean of 200 samples
-    is within 0.05 m/s^2 (the 2 mg turn-on bias at 5 sigma plus 1% scale, 0.05 deg misalignment)
-    of it, on each of 5 vehicles.
+    is within 0.11 m/s^2 of it on each of 5 vehicles: 5 sigma of the per-axis turn-on error
+    (2 mg bias = 0.0196 m/s^2, with 0.1 % scale or 0.05 deg misalignment of 1 g, 0.0098 / 0.0086
+    m/s^2: sigma 0.022 m/s^2; the white noise averages to 1e-4).
     """
     ideal = measure(ideal_suite(), make_state(1, q))
     np.testing.assert_allclose(ideal.accel_m_s2[0], G0 * axis, atol=1e-12)
@@ -93,7 +94,7 @@ def test_accelerometer_reads_one_g_up_at_rest(q, axis):
     x = make_state(5, q)
     gyro, accel = suite.record_imu(200, x, at_rest_force(x[:, sx.Q_BODY_TO_NED]),
                                    np.zeros((5, 3)), np.zeros((5, 3)))  # fmt: skip
-    np.testing.assert_allclose(accel.mean(axis=0), np.tile(G0 * axis, (5, 1)), atol=0.05)
+    np.testing.assert_allclose(accel.mean(axis=0), np.tile(G0 * axis, (5, 1)), atol=0.11)
     assert np.all(np.abs(gyro.mean(axis=0)) < math.radians(0.5))  # 5 x the 0.1 deg/s turn-on
 
 

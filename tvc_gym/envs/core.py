@@ -27,9 +27,9 @@ from tvc_gym.envs import workspace
 from tvc_gym.envs.layout import ACTION_NAMES, F_PREV_ACTION, NUM_MEASURED, ObservationLayout
 from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
-from tvc_gym.envs.sources import MeasurementSource, scaled_noise
+from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
-from tvc_gym.envs.step_kernel import WIND_GUARDED, engine_step
+from tvc_gym.envs.step_kernel import WIND_GUARDED, engine_step, reset_observation
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
@@ -141,12 +141,6 @@ class Engine:
             config.action.center == "trim", self.record_initial_state,
             self.record_initial_commands,
         )  # fmt: skip
-        self._step_args = (
-            self.rows, kn.MODE_STEP, sim.state, sim.wind_ned_m_s, self._measured, self.clipped,
-            self._previous, self.reference, self.task, self.steps, sim.diverged, self._settings,
-            self.layout.columns, self._bounds, self._features, self._truth, self.obs, self.terms,
-            self.reward, self.code, self.truncated,
-        )  # fmt: skip
         self._flight = np.zeros((n, NOUT_FLIGHT))
         self._imu_inputs = np.zeros((2, n, 3))  # specific force, angular acceleration
         self._raw = np.zeros((n, NOUT))
@@ -257,21 +251,17 @@ class Engine:
         if steady is not None:
             self.sim.wind_ned_m_s[rows] = steady
         if self._sensing:
-            configs = None
-            if self.noise_dist is not None:
-                configs = [
-                    scaled_noise(self.config.sensors, s) for s in self.record_noise_scale[rows]
-                ]
-            seeds = self.record_seeds[rows, 1].tolist()
-            self.source.reset_rows(rows, seeds, configs, start[:, sx.Q_BODY_TO_NED])
-            self.source.ideal_rows(self.sim, rows, self._measured)
-        kn.observe_rows(rows, kn.MODE_RESET, *self._step_args[2:])
-        if not self._all_reset:
-            self._reset_once[rows] = True
-            self._all_reset = bool(self._reset_once.all())
+            scale = None if self.noise_dist is None else self.record_noise_scale[rows]
+            self.source.reset_rows(
+                rows, self.record_seeds[rows, 1], scale, start[:, sx.Q_BODY_TO_NED]
+            )
         owned = self._owned_arrays()
         if any(a is not b for a, b in zip(owned, self._ws_owned, strict=True)):
             self._bind_workspace()
+        reset_observation(self._ws, rows, self.source.field_ned_ut)
+        if not self._all_reset:
+            self._reset_once[rows] = True
+            self._all_reset = bool(self._reset_once.all())
 
     def _sample_parameters(self, states: np.ndarray):
         """Parameters, sensor-noise scale and wind choice from the parameters streams."""
@@ -353,9 +343,6 @@ class Engine:
             f"action {self.action_names[j]!r} ({where}index {j}) is {a[i, j]}: actions must "
             "be finite (values outside [-1, 1] are clipped); nothing was advanced"
         )
-
-    def _observe(self, rows: np.ndarray, mode: int) -> None:
-        kn.observe_rows(rows, mode, *self._step_args[2:])
 
     # -- reports ------------------------------------------------------------------------------
 

@@ -16,16 +16,21 @@ from __future__ import annotations
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
+from tvc_gym.physics import sensors_params as sp
+from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import G0
 from tvc_gym.physics.estimator import _estimate_parallel, _estimate_serial
+from tvc_gym.physics.frames import rotate_ned_to_body
 from tvc_gym.physics.sensors import measure_parallel, measure_serial
-from tvc_gym.physics.sensors_params import O_ACCEL, O_BARO_ALTITUDE, O_CAS, O_GYRO, O_MAG
 from tvc_gym.physics.simulator import (
+    O_ALTITUDE,
     O_ANGULAR_ACCEL,
+    O_CAS,
     O_LOAD,
     _step_parallel,
     _step_serial,
+    flight_output_row,
     flight_outputs_parallel,
     flight_outputs_serial,
 )
@@ -114,13 +119,13 @@ def _sense(ws):
     for i in range(n):  # the columns MeasurementSource documents
         m = ws.measured
         raw = ws.raw
-        m[i, lay.M_AIRSPEED] = raw[i, O_CAS]
-        m[i, lay.M_ALTITUDE] = raw[i, O_BARO_ALTITUDE]
+        m[i, lay.M_AIRSPEED] = raw[i, sp.O_CAS]
+        m[i, lay.M_ALTITUDE] = raw[i, sp.O_BARO_ALTITUDE]
         for k in range(3):
-            m[i, lay.M_ACCEL + k] = raw[i, O_ACCEL + k]
-            m[i, lay.M_MAG + k] = raw[i, O_MAG + k]
+            m[i, lay.M_ACCEL + k] = raw[i, sp.O_ACCEL + k]
+            m[i, lay.M_MAG + k] = raw[i, sp.O_MAG + k]
             if not estimated:
-                m[i, lay.M_OMEGA + k] = raw[i, O_GYRO + k]
+                m[i, lay.M_OMEGA + k] = raw[i, sp.O_GYRO + k]
         if estimated:  # AttitudeEstimator.update's output row: q (0:4), omega (7:10)
             for k in range(4):
                 m[i, lay.M_Q + k] = ws.estimate[i, k]
@@ -163,3 +168,38 @@ def engine_step(ws, actions):
         _sense(ws)
     _observe(ws)
     return WIND_GUARDED if guarded > 0 else OK
+
+
+@jit
+def reset_observation(ws, rows, field_ned_ut):
+    """The observation of freshly reset ``rows`` (``kernels.observe_rows`` in reset mode).
+
+    Sensor sources first get noise-free measurements of the same quantities (``sources``): true
+    attitude and rates, CAS, altitude, specific force at the CG and the field model
+    ``field_ned_ut`` in body axes.
+    """
+    if ws.source != SOURCE_TRUE:
+        m = ws.measured
+        for j in range(rows.shape[0]):
+            i = rows[j]
+            flight_output_row(
+                i, ws.state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
+                ws.gravity, ws.scratch, ws.flight,
+            )  # fmt: skip
+            x = ws.state[i]
+            for k in range(4):
+                m[i, lay.M_Q + k] = x[sx.Q0 + k]
+            for k in range(3):
+                m[i, lay.M_OMEGA + k] = x[sx.OMEGA_P + k]
+                m[i, lay.M_ACCEL + k] = ws.flight[i, O_LOAD + k] * G0
+            m[i, lay.M_AIRSPEED] = ws.flight[i, O_CAS]
+            m[i, lay.M_ALTITUDE] = ws.flight[i, O_ALTITUDE]
+            m[i, lay.M_MAG], m[i, lay.M_MAG + 1], m[i, lay.M_MAG + 2] = rotate_ned_to_body(
+                x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3],
+                field_ned_ut[0], field_ned_ut[1], field_ned_ut[2],
+            )  # fmt: skip
+    kn.observe_rows(
+        rows, kn.MODE_RESET, ws.state, ws.wind, ws.measured, ws.clipped, ws.previous,
+        ws.reference, ws.task, ws.steps, ws.diverged, ws.settings, ws.columns, ws.bounds,
+        ws.features, ws.truth, ws.obs, ws.terms, ws.reward, ws.code, ws.truncated,
+    )  # fmt: skip

@@ -8,9 +8,14 @@ independent of the batch it sits in.
 
 SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number generators", OOPSLA 2014;
 the seeding generator of xoshiro and of ``numpy``'s SeedSequence-free paths) passes BigCrush; its
-period is 2^64 per stream, and streams start at independent 64-bit words drawn from
-``np.random.SeedSequence`` (seed, stream name, vehicle), so overlaps within any simulation are
-astronomically unlikely. Normals use the Box-Muller transform on two uniforms (one normal per
+period is 2^64 per stream. A stream starts at a 64-bit word hashed from (seed, stream name,
+column) by SplitMix64's own finalizer (a bijection with full avalanche: one flipped input bit
+flips each output bit with probability 1/2), two rounds on the seed, one on the name's 64-bit
+BLAKE2 digest and one per column, so neighbouring seeds give unrelated streams and overlaps
+within any simulation are astronomically unlikely. This is compiled and takes ~1 us, where
+``np.random.SeedSequence`` took ~15 us per seed: an env reset seeds several streams.
+
+Normals use the Box-Muller transform on two uniforms (one normal per
 call; the sine half is discarded so that a draw consumes a fixed two words and streams stay
 aligned however the caller branches).
 
@@ -22,9 +27,10 @@ Example:
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import math
 import warnings
-import zlib
 from collections.abc import Sequence
 
 import numba
@@ -51,39 +57,67 @@ if numba.config.DISABLE_JIT:  # plain Python: numpy scalars warn on the intended
     )
 
 
-def seed_streams(seeds: int | Sequence[int], stream: str, count: int = 1) -> np.ndarray:
+def seed_streams(
+    seeds: int | Sequence[int] | np.ndarray, stream: str, count: int = 1
+) -> np.ndarray:
     """Initial stream states for each vehicle seed.
 
     Args:
-        seeds: one non-negative integer seed per vehicle (or one int for a single vehicle).
+        seeds: one non-negative integer seed (< 2^64) per vehicle (or one int for a single
+            vehicle); an integer array is taken as is.
         stream: a name that separates independent uses of the same seed ("wind", "sensors", ...).
         count: streams per vehicle (e.g. one per sensor), as columns.
 
     Returns:
         (N,) uint64 if ``count == 1`` else (N, count) uint64. Vehicle i's row depends only on
-        ``seeds[i]``, ``stream`` and ``count``, never on the other vehicles.
+        ``seeds[i]``, ``stream`` and its column, never on the other vehicles.
     """
-    seeds = [seeds] if isinstance(seeds, int | np.integer) else list(seeds)
     if int(count) != count or count < 1:
         raise ValueError(f"count must be an integer >= 1, got {count}")
-    key = zlib.crc32(stream.encode())
-    rows = []
-    for seed in seeds:
-        if int(seed) != seed or seed < 0:
-            raise ValueError(f"seeds must be non-negative integers, got {seed!r}")
-        sequence = np.random.SeedSequence(entropy=int(seed), spawn_key=(key,))
-        rows.append(sequence.generate_state(int(count), dtype=np.uint64))
-    states = np.array(rows, dtype=np.uint64).reshape(len(seeds), int(count))
+    if isinstance(seeds, np.ndarray) and seeds.dtype.kind in "iu":
+        values = seeds.reshape(-1)
+        if values.dtype.kind == "i" and values.size and values.min() < 0:
+            raise ValueError(f"seeds must be non-negative integers, got {values.min()}")
+        words = values.astype(np.uint64)
+    else:
+        seeds = [seeds] if isinstance(seeds, int | np.integer) else list(seeds)
+        for seed in seeds:
+            if isinstance(seed, bool | str) or int(seed) != seed or not 0 <= seed < 2**64:
+                raise ValueError(f"seeds must be integers in [0, 2**64), got {seed!r}")
+        words = np.array([int(seed) for seed in seeds], dtype=np.uint64)
+    states = np.empty((words.size, int(count)), dtype=np.uint64)
+    _derive_states(words, np.uint64(_stream_key(stream)), states)
     return states[:, 0].copy() if count == 1 else states
+
+
+@functools.cache
+def _stream_key(stream: str) -> int:
+    """64-bit digest of a stream name."""
+    return int.from_bytes(hashlib.blake2b(stream.encode(), digest_size=8).digest(), "little")
+
+
+@jit
+def _mix64(z):
+    """SplitMix64's output function (Stafford's variant 13): a bijection on 64-bit words."""
+    z = (z ^ (z >> _S30)) * _MIX1
+    z = (z ^ (z >> _S27)) * _MIX2
+    return z ^ (z >> _S31)
+
+
+@jit
+def _derive_states(words, key, out):
+    """Stream states ``out[j, c]`` of seed words ``words[j]`` under the name digest ``key``."""
+    for j in range(out.shape[0]):
+        base = _mix64(_mix64(_mix64(words[j] + _GOLDEN) + _GOLDEN) ^ key)
+        for c in range(out.shape[1]):
+            out[j, c] = _mix64(base + np.uint64(c + 1) * _GOLDEN)
 
 
 @jit
 def _next_word(states, index):
     z = states[index] + _GOLDEN
     states[index] = z
-    z = (z ^ (z >> _S30)) * _MIX1
-    z = (z ^ (z >> _S27)) * _MIX2
-    return z ^ (z >> _S31)
+    return _mix64(z)
 
 
 @jit

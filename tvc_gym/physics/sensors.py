@@ -76,6 +76,7 @@ from tvc_gym.physics.sensors_params import (
     PITOT,
     SENSOR_NAMES,
     SENSOR_PARAMS_DTYPE,
+    WHITE_NOISE_FIELDS,
     pack_one,
     vehicle_rows,
 )
@@ -228,8 +229,12 @@ def _record(params, dyn, clock, lines, streams, state, force, angular_accel, win
 
 
 @jit
-def _reset_rows(params, dyn, streams, rows):
+def _reset_rows(params, dyn, clock, lines, streams, rows):
+    """Clear the state of ``rows`` and draw their turn-on errors."""
     for i in rows:
+        dyn[i, :] = 0.0
+        clock[i, :] = 0
+        lines[i, :, :, :] = 0.0
         draw_turn_on(params[i], dyn, streams, i)
 
 
@@ -274,6 +279,8 @@ class SensorSuite:
         self.params = np.zeros(n, dtype=SENSOR_PARAMS_DTYPE)
         pack_one(self.params[0], self.config, self.control_dt_s)  # validates the rates
         self.params[1:] = self.params[0]
+        self._default_record = self.params[:1].copy()
+        self._noise_scale = np.ones(n)
         self._configs = [self.config] * n
         self._seeds: list[int | None] = [None] * n
         self._ready = False  # every vehicle has been reset at least once
@@ -289,31 +296,46 @@ class SensorSuite:
 
     def reset(
         self,
-        seeds: Sequence[int],
+        seeds: Sequence[int] | np.ndarray,
         configs: Sequence[SensorsConfig] | None = None,
         indices: Sequence[int] | None = None,
+        noise_scale: Sequence[float] | np.ndarray | None = None,
     ) -> None:
         """Power the sensors on: draw turn-on errors, clear biases, lags and delay lines.
 
         Args:
             seeds: one non-negative integer per vehicle reset.
-            configs: optional per-vehicle configurations (e.g. randomized noise); None: the
-                constructor's configuration.
-            indices: which vehicles to reset (default all, in order); ``seeds`` and ``configs``
-                then have one entry per index. The others keep running undisturbed.
+            configs: optional per-vehicle configurations; None: the constructor's configuration.
+            indices: which vehicles to reset (default all, in order); ``seeds``, ``configs`` and
+                ``noise_scale`` then have one entry per index. The others keep running
+                undisturbed.
+            noise_scale: optional factor >= 0 per vehicle on every white-noise level (gyro,
+                accelerometer and magnetometer densities, barometer and pitot noise: the
+                ``WHITE_NOISE_FIELDS``; the ``sensor_noise_scale`` randomization); default 1.
         """
         rows = vehicle_rows(indices, self.num_vehicles)
-        seeds = list(seeds)
-        if len(seeds) != len(rows):
-            raise ValueError(f"need {len(rows)} seeds, got {len(seeds)}")
-        if configs is not None and len(configs) != len(rows):
-            raise ValueError(f"need {len(rows)} configs, got {len(configs)}")
+        k = rows.size
+        if len(seeds) != k:
+            raise ValueError(f"need {k} seeds, got {len(seeds)}")
+        if configs is not None and len(configs) != k:
+            raise ValueError(f"need {k} configs, got {len(configs)}")
+        scale = np.ones(k) if noise_scale is None else np.asarray(noise_scale, dtype=np.float64)
+        if scale.shape != (k,) or not np.all(np.isfinite(scale) & (scale >= 0.0)):
+            raise ValueError(f"noise_scale must be {k} finite factors >= 0, got {noise_scale!r}")
         streams = seed_streams(seeds, "sensors", NUM_STREAMS)
-        packed = np.zeros(len(rows), dtype=SENSOR_PARAMS_DTYPE)  # validate all before changing
-        for j in range(len(rows)):
-            pack_one(packed[j], self.config if configs is None else configs[j], self.control_dt_s)
+        if configs is None:
+            packed = np.repeat(self._default_record, k)
+        else:  # validate all before changing anything
+            packed = np.zeros(k, dtype=SENSOR_PARAMS_DTYPE)
+            for j in range(k):
+                pack_one(packed[j], configs[j], self.control_dt_s)
+        if noise_scale is not None:
+            for name in WHITE_NOISE_FIELDS:
+                column = packed[name]
+                column *= scale.reshape((k,) + (1,) * (column.ndim - 1))
         self.params[rows] = packed
-        for j, i in enumerate(rows):
+        self._noise_scale[rows] = scale
+        for j, i in enumerate(rows.tolist()):
             self._configs[i] = self.config if configs is None else configs[j]
             self._seeds[i] = int(seeds[j])
         length = self._line_length()
@@ -321,10 +343,7 @@ class SensorSuite:
             extra = np.repeat(self._lines[:, :, -1:], length - self._lines.shape[2], axis=2)
             self._lines = np.ascontiguousarray(np.concatenate([self._lines, extra], axis=2))
         self._streams[rows] = streams
-        self._dyn[rows] = 0.0
-        self._clock[rows] = 0
-        self._lines[rows] = 0.0
-        _reset_rows(self.params, self._dyn, self._streams, rows)
+        _reset_rows(self.params, self._dyn, self._clock, self._lines, self._streams, rows)
         self._dyn_at_reset[rows] = self._dyn[rows]
 
     def _check_ready(self) -> None:
@@ -416,6 +435,7 @@ class SensorSuite:
             "seed": self._seeds[i],
             "control_dt_s": self.control_dt_s,
             "config": self._configs[i].model_dump(mode="json"),
+            "noise_scale": float(self._noise_scale[i]),
             "sample_period_s": dict(zip(SENSOR_NAMES, p["sample_period_s"].tolist(), strict=True)),
         }
         for k, name, unit in ((GYRO, "gyro", "rad_s"), (ACCEL, "accel", "m_s2")):

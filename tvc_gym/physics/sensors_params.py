@@ -174,6 +174,15 @@ def _sensor_sections(config) -> tuple:
     )
 
 
+WHITE_NOISE_FIELDS = (
+    "imu_white_std",
+    "mag_white_std_ut",
+    "baro_white_std_pa",
+    "pitot_white_std_pa",
+)
+"""Record fields of the white-noise standard deviations (linear in the configured levels)."""
+
+
 def pack_one(record: np.void | np.ndarray, config, control_dt_s: float) -> None:
     """Fill one ``SENSOR_PARAMS_DTYPE`` record from a sensors configuration (see module doc)."""
     sections = _sensor_sections(config)
@@ -252,8 +261,10 @@ def vehicle_rows(indices, num_vehicles: int) -> np.ndarray:
     rows = np.asarray(indices)
     if rows.size == 0:
         return np.zeros(0, dtype=np.int64)
-    if rows.ndim != 1 or rows.dtype.kind not in "iu" or len(np.unique(rows)) != len(rows):
+    if rows.ndim != 1 or rows.dtype.kind not in "iu":
+        raise ValueError(f"indices must be distinct integers, got {indices!r}")
+    if rows.size > 1 and len(np.unique(rows)) != len(rows):
         raise ValueError(f"indices must be distinct integers, got {indices!r}")
     if rows.min() < 0 or rows.max() >= num_vehicles:
         raise ValueError(f"indices must be in [0, {num_vehicles}), got {indices!r}")
-    return rows.astype(np.int64)
+    return rows.astype(np.int64, copy=False)

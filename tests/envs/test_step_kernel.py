@@ -1,0 +1,84 @@
+"""The fused env step equals the composition of the standalone objects, bit for bit.
+
+``step_kernel.engine_step`` runs actions, wind, physics, sensors, AHRS and observation in one
+compiled call. The reference here composes the public pieces one after the other, as a user of
+the physics package would: ``actions.map_actions``, ``Simulator.step`` (which advances its
+``WindField``), ``Simulator.outputs``, ``SensorSuite.measure``, ``AttitudeEstimator.update`` and
+``kernels.observe_rows``. Two engines built from the same configuration and seeds, one stepped
+each way, must agree exactly: observations, rewards, termination codes, true states.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tvc_gym.config_env import load_env_config
+from tvc_gym.envs import actions as act
+from tvc_gym.envs import kernels as kn
+from tvc_gym.envs import layout as lay
+from tvc_gym.envs.core import Engine
+
+
+def _composed_step(e: Engine, a: np.ndarray) -> None:
+    bad = act.map_actions(
+        a, e._mode, e._center, e._low, e._high, e._roll_range, e.sim.params, e._commands,
+        e.clipped,
+    )  # fmt: skip
+    assert bad < 0
+    e.sim.step(e._commands)
+    m = e._measured
+    suite, estimator = e.source.suite, e.source.estimator
+    if suite is not None:
+        out = e.sim.outputs()
+        r = suite.measure(
+            e.sim.time_s, e.sim.state, out.specific_force_body_m_s2,
+            out.angular_accel_body_rad_s2, e.sim.wind_ned_m_s,
+        )  # fmt: skip
+        m[:, lay.M_AIRSPEED] = r.calibrated_airspeed_m_s
+        m[:, lay.M_ALTITUDE] = r.baro_altitude_m
+        m[:, lay.M_ACCEL : lay.M_ACCEL + 3] = r.accel_m_s2
+        m[:, lay.M_MAG : lay.M_MAG + 3] = r.mag
+        if estimator is None:
+            m[:, lay.M_OMEGA : lay.M_OMEGA + 3] = r.gyro_rad_s
+        else:
+            est = estimator.update(r, e.control_dt_s)
+            m[:, lay.M_Q : lay.M_Q + 4] = est.q_body_to_ned
+            m[:, lay.M_OMEGA : lay.M_OMEGA + 3] = est.omega_body_rad_s
+    kn.observe_rows(
+        e.rows, kn.MODE_STEP, e.sim.state, e.sim.wind_ned_m_s, m, e.clipped, e._previous,
+        e.reference, e.task, e.steps, e.sim.diverged, e._settings, e.layout.columns, e._bounds,
+        e._features, e._truth, e.obs, e.terms, e.reward, e.code, e.truncated,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("source", "num", "overrides"),
+    [
+        ("estimated", 3, {"randomization": "eval"}),  # serial kernels, turbulence, noise scale
+        ("sensors", 2, {}),
+        ("true", 2, {"randomization": "train"}),
+        ("estimated", 260, {"randomization": "eval"}),  # threaded kernels (N >= 256)
+    ],
+)
+def test_fused_step_equals_composed_standalone_objects(source, num, overrides):
+    config = load_env_config("attitude_tracking", {"observation": {"source": source}, **overrides})
+    fused, composed = Engine(config, num), Engine(config, num)
+    for e in (fused, composed):
+        e.seed(e.rows, list(range(10, 10 + num)))
+        e.reset_rows(e.rows)
+    rng = np.random.default_rng(4)
+    steps = 120 if num < 100 else 40
+    for _ in range(steps):
+        a = rng.uniform(-0.4, 0.4, (num, 4))
+        fused.step(a)
+        _composed_step(composed, a)
+        for name in ("obs", "reward", "terms", "code", "truncated", "_measured"):
+            np.testing.assert_array_equal(getattr(fused, name), getattr(composed, name), name)
+        np.testing.assert_array_equal(fused.sim.state, composed.sim.state)
+        assert fused.sim.time_s == composed.sim.time_s
+        done = np.flatnonzero((fused.code != 0) | fused.truncated)
+        if done.size:
+            fused.reset_rows(done)
+            composed.reset_rows(done)
+            np.testing.assert_array_equal(fused.obs, composed.obs)
