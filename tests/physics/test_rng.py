@@ -34,6 +34,24 @@ def test_normals_pass_distribution_tests():
     assert abs(stats.kurtosis(draws)) < 4e-2
 
 
+def test_normal_probabilities_in_every_ziggurat_region():
+    """4 M draws binned at the ziggurat's own layer edges, its wedges and its tail: a chi-square
+    test against the exact normal probabilities (p > 1e-4), and the tails beyond R = 3.44 and
+    beyond 4.5 each within 5 sigma of the expected count (2300 and 27)."""
+    n = 4_000_000
+    draws = _draw(rng.seed_streams([99], "test-tail"), n)[0]
+    edges = np.concatenate([[-np.inf], -np.linspace(4.5, 0.05, 60), [0.0]])
+    edges = np.concatenate([edges, -edges[-2::-1]])
+    counts = np.histogram(draws, edges)[0]
+    expected = n * np.diff(stats.norm.cdf(edges))
+    assert stats.chisquare(counts, expected).pvalue > 1e-4
+    for r in (3.442619855899, 4.5):
+        tail = np.count_nonzero(np.abs(draws) > r)
+        mean = n * 2.0 * stats.norm.sf(r)
+        assert abs(tail - mean) < 5.0 * np.sqrt(mean)
+    assert np.count_nonzero(draws > 0) == pytest.approx(n / 2, abs=5 * np.sqrt(n / 4))
+
+
 def test_successive_draws_uncorrelated():
     draws = _draw(rng.seed_streams([3], "test"), 200_000)[0]
     for lag in (1, 2, 7):

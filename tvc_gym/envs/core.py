@@ -29,7 +29,7 @@ from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
-from tvc_gym.envs.step_kernel import WIND_GUARDED, engine_step, reset_observation
+from tvc_gym.envs.step_kernel import OK, engine_step, reset_observation
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
@@ -326,15 +326,20 @@ class Engine:
                 f"actions must have shape {self.clipped.shape} "
                 f"({', '.join(self.action_names)}), got {np.shape(actions)}"
             )
+        self.advance(a)
+
+    def advance(self, actions: np.ndarray) -> None:
+        """``step`` with (N, A) actions already C-contiguous float64 of the right shape."""
         if not self._all_reset:
             raise RuntimeError("every row must be reset before the first step")
-        result = engine_step(self._ws, a)
-        if result >= 0:
-            self._bad_action(a, result)
+        result = engine_step(self._ws, actions)
+        if result != OK:
+            if result >= 0:
+                self._bad_action(actions, result)
+            if not self._wind_warned:
+                self._wind_warned = True
+                coarse_step_warning("WindField.advance", self.control_dt_s)
         self.sim.time_s += self.control_dt_s
-        if result == WIND_GUARDED and not self._wind_warned:
-            self._wind_warned = True
-            coarse_step_warning("WindField.advance", self.control_dt_s)
 
     def _bad_action(self, a: np.ndarray, bad: int) -> None:
         i, j = divmod(bad, a.shape[1])

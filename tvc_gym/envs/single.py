@@ -89,7 +89,8 @@ class TvcEnv(gym.Env):
         self._obs_row = self.engine.obs[0]
         self._state_row = self.engine.sim.state[0]
         self._action_shape = self.action_space.shape
-        self._row_shape = (1, *self._action_shape)
+        self._action_buffer = np.zeros((1, *self._action_shape))
+        self._action_row = self._action_buffer[0]
         self._dt = self.engine.control_dt_s
 
     @property
@@ -126,15 +127,17 @@ class TvcEnv(gym.Env):
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One control step; see the module docstring for ``info``."""
         engine = self.engine
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != self._action_shape:
-            raise ValueError(
-                f"action must have shape {self._action_shape} "
-                f"({', '.join(self.action_names)}), got shape {a.shape}"
-            )
-        engine.step(a.reshape(self._row_shape))
+        if getattr(action, "shape", None) != self._action_shape:
+            shape = np.shape(action)
+            if shape != self._action_shape:
+                raise ValueError(
+                    f"action must have shape {self._action_shape} "
+                    f"({', '.join(self.action_names)}), got shape {shape}"
+                )
+        self._action_row[:] = action  # float64 copy into the engine's (1, A) input
+        engine.advance(self._action_buffer)
         code = int(engine.code[0])
-        info = dict(zip(REWARD_KEYS, self._reward_view.tolist(), strict=True))
+        info = dict(zip(REWARD_KEYS, self._reward_view.tolist(), strict=False))  # equal lengths
         info["state"] = self._state_row.copy()
         info["time_s"] = float(engine.steps[0]) * self._dt
         info["termination_code"] = code

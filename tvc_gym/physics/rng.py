@@ -15,9 +15,14 @@ BLAKE2 digest and one per column, so neighbouring seeds give unrelated streams a
 within any simulation are astronomically unlikely. This is compiled and takes ~1 us, where
 ``np.random.SeedSequence`` took ~15 us per seed: an env reset seeds several streams.
 
-Normals use the Box-Muller transform on two uniforms (one normal per
-call; the sine half is discarded so that a draw consumes a fixed two words and streams stay
-aligned however the caller branches).
+Normals use the ziggurat method (Marsaglia and Tsang 2000, 128 layers): a draw takes one 64-bit
+word, the layer from its low 7 bits and a signed 32-bit abscissa from its high 32 bits (disjoint
+bits, so the layer and the value are independent), and is accepted at once with probability
+0.97; otherwise the wedge test or the exponential tail sampler beyond R = 3.44 draws more words.
+The distribution is exact up to the 2^-31 resolution of the abscissa. It costs ~3 ns a draw where
+Box-Muller (log, square root and cosine, ~30 ns) was the largest single cost of the sensor models,
+which draw ~24 normals per vehicle and step. A stream's draws depend only on its own history, so
+batches still reproduce single runs bit for bit.
 
 Example:
     >>> states = seed_streams([7, 8], "sensors")
@@ -48,8 +53,42 @@ _S27 = np.uint64(27)
 _S31 = np.uint64(31)
 _S11 = np.uint64(11)
 _ONE = np.uint64(1)
+_S32 = np.uint64(32)
+_LOW7 = np.uint64(127)
 _TWO_POW_M53 = 2.0**-53
-_TWO_PI = 2.0 * math.pi
+
+
+def _ziggurat_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Marsaglia and Tsang's 128-layer normal ziggurat for 32-bit signed abscissae.
+
+    Returns ``(k, w, f)``: layer i accepts ``|j| < k[i]`` at once, scales ``x = j w[i]``, and
+    ``f[i] = exp(-x_i^2 / 2)`` at its right edge (Marsaglia and Tsang 2000, "The ziggurat method
+    for generating random variables", J. Stat. Software 5(8), function ``zigset``).
+    """
+    m1 = 2.0**31
+    dn = tn = 3.442619855899
+    vn = 9.91256303526217e-3
+    k = np.zeros(128, dtype=np.int64)
+    w = np.zeros(128)
+    f = np.zeros(128)
+    q = vn / math.exp(-0.5 * dn * dn)
+    k[0] = int(dn / q * m1)
+    k[1] = 0
+    w[0] = q / m1
+    w[127] = dn / m1
+    f[0] = 1.0
+    f[127] = math.exp(-0.5 * dn * dn)
+    for i in range(126, 0, -1):
+        dn = math.sqrt(-2.0 * math.log(vn / dn + math.exp(-0.5 * dn * dn)))
+        k[i + 1] = int(dn / tn * m1)
+        tn = dn
+        f[i] = math.exp(-0.5 * dn * dn)
+        w[i] = dn / m1
+    return k, w, f
+
+
+_ZIG_K, _ZIG_W, _ZIG_F = _ziggurat_tables()
+_ZIG_R = 3.442619855899  # start of the tail
 
 if numba.config.DISABLE_JIT:  # plain Python: numpy scalars warn on the intended uint64 wraparound
     warnings.filterwarnings(
@@ -127,10 +166,46 @@ def next_uniform(states, index):
 
 
 @jit
+def _layer_draw(states, index):
+    """One word: the layer (low 7 bits) and a signed 32-bit abscissa (high 32 bits)."""
+    word = _next_word(states, index)
+    j = np.int64(word >> _S32)
+    if j >= 2147483648:
+        j -= 4294967296
+    return np.int64(word & _LOW7), j
+
+
+@jit
+def _ziggurat_rest(states, index, layer, j):
+    """The ziggurat's slow path: the wedges, the tail (Marsaglia's ``nfix``), and retries.
+
+    Inlined like the rest: as an outlined call it made every draw ~5x slower (the stream array's
+    reference count is then maintained around every draw, not only on this 3 % path).
+    """
+    while True:
+        x = j * _ZIG_W[layer]
+        if layer == 0:  # the tail beyond R, by Marsaglia's exponential rejection
+            while True:
+                t = -math.log(next_uniform(states, index)) / _ZIG_R
+                y = -math.log(next_uniform(states, index))
+                if y + y >= t * t:
+                    break
+            return _ZIG_R + t if j > 0 else -_ZIG_R - t
+        f0, f1 = _ZIG_F[layer - 1], _ZIG_F[layer]
+        if f1 + next_uniform(states, index) * (f0 - f1) < math.exp(-0.5 * x * x):
+            return x
+        layer, j = _layer_draw(states, index)
+        if abs(j) < _ZIG_K[layer]:
+            return j * _ZIG_W[layer]
+
+
+@jit
 def next_normal(states, index):
-    """Advance ``states[index]`` by two words and return a standard normal draw (Box-Muller)."""
-    radius = math.sqrt(-2.0 * math.log(next_uniform(states, index)))
-    return radius * math.cos(_TWO_PI * next_uniform(states, index))
+    """Advance ``states[index]`` and return a standard normal draw (the ziggurat, module doc)."""
+    layer, j = _layer_draw(states, index)
+    if abs(j) < _ZIG_K[layer]:  # 97 % of draws: one word and a multiply
+        return j * _ZIG_W[layer]
+    return _ziggurat_rest(states, index, layer, j)
 
 
 @jit

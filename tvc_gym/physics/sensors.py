@@ -319,9 +319,13 @@ class SensorSuite:
             raise ValueError(f"need {k} seeds, got {len(seeds)}")
         if configs is not None and len(configs) != k:
             raise ValueError(f"need {k} configs, got {len(configs)}")
-        scale = np.ones(k) if noise_scale is None else np.asarray(noise_scale, dtype=np.float64)
-        if scale.shape != (k,) or not np.all(np.isfinite(scale) & (scale >= 0.0)):
-            raise ValueError(f"noise_scale must be {k} finite factors >= 0, got {noise_scale!r}")
+        scale = 1.0
+        if noise_scale is not None:
+            scale = np.asarray(noise_scale, dtype=np.float64)
+            if scale.shape != (k,) or not np.all(np.isfinite(scale) & (scale >= 0.0)):
+                raise ValueError(
+                    f"noise_scale must be {k} finite factors >= 0, got {noise_scale!r}"
+                )
         streams = seed_streams(seeds, "sensors", NUM_STREAMS)
         if configs is None:
             packed = np.repeat(self._default_record, k)
@@ -338,9 +342,9 @@ class SensorSuite:
         for j, i in enumerate(rows.tolist()):
             self._configs[i] = self.config if configs is None else configs[j]
             self._seeds[i] = int(seeds[j])
-        length = self._line_length()
-        if length > self._lines.shape[2]:  # grow; pad with the oldest sample (never read)
-            extra = np.repeat(self._lines[:, :, -1:], length - self._lines.shape[2], axis=2)
+        if configs is not None and self._line_length() > self._lines.shape[2]:
+            # grow; pad with the oldest sample (never read)
+            extra = np.repeat(self._lines[:, :, -1:], self._line_length() - self._lines.shape[2], 2)
             self._lines = np.ascontiguousarray(np.concatenate([self._lines, extra], axis=2))
         self._streams[rows] = streams
         _reset_rows(self.params, self._dyn, self._clock, self._lines, self._streams, rows)
