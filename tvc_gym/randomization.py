@@ -39,6 +39,7 @@ from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 from tvc_gym.config_wind import SteadyWindConfig, TurbulenceConfig, WindConfig
 from tvc_gym.config_yaml import FieldProblems, Problem
 from tvc_gym.physics import state as sx
+from tvc_gym.physics.params import AERO_SCALE_NAMES
 
 __all__ = [
     "INTENSITIES",
@@ -170,6 +171,24 @@ PARAMETERS: dict[str, _Parameter] = {
     "cg_x_m": _Parameter("m", True, "CG station (from the nose)", *_field("cg_station_m", 0)),
     "pivot_arm_m": _Parameter("m", True, "gimbal pivot aft of the CG", *_pivot_arm()),
     "thrust_scale": _Parameter("-", True, "thrust multiplier", *_field("thrust_scale")),
+    **{
+        f"aero_{name}_scale": _Parameter(
+            "-", True, f"multiplier of the {what}", *_field("aero_scale", k)
+        )
+        for k, (name, what) in enumerate(
+            zip(
+                AERO_SCALE_NAMES,
+                (
+                    "axial force coefficient C_A",
+                    "body normal force coefficient C_N",
+                    "static pitching moment coefficient C_m",
+                    "damping derivatives C_lp, C_mq",
+                    "canard control derivatives C_N_delta, C_m_delta, C_l_delta",
+                ),
+                strict=True,
+            )
+        )
+    },
     "spool_up_time_constant_s": _Parameter(
         "s", True, "EDF spool-up lag", *_field("spool_up_time_constant_s")
     ),

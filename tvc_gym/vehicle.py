@@ -314,7 +314,8 @@ def pack_params(config: VehicleConfig, aero_reference: Mapping[str, Any]) -> np.
 
     Returns:
         (1,) read-only ``PARAMS_DTYPE`` array. Servo arrays are in ``SERVO_*`` order (gimbal pitch,
-        gimbal yaw, canards 0-3); ``thrust_scale`` is 1 (randomization scales it).
+        gimbal yaw, canards 0-3); ``thrust_scale`` and ``aero_scale`` are 1 (randomization
+        scales them).
 
     Raises:
         RuntimeError: If a ``PARAMS_DTYPE`` field is left unfilled (a field added to the layout
@@ -345,6 +346,7 @@ def pack_params(config: VehicleConfig, aero_reference: Mapping[str, Any]) -> np.
     p["thrust_max_n"] = prop.thrust_max_n
     p["thrust_expo"] = prop.thrust_expo
     p["thrust_scale"] = 1.0
+    p["aero_scale"] = 1.0
     p["rotor_speed_max_rad_s"] = prop.rotor_speed_max_rad_s
     p["spool_up_time_constant_s"] = prop.spool_up_time_constant_s
     p["spool_down_time_constant_s"] = prop.spool_down_time_constant_s

@@ -38,6 +38,13 @@ from typing import NamedTuple
 import numpy as np
 
 from tvc_gym.physics._jit import jit
+from tvc_gym.physics.params import (
+    AERO_SCALE_AXIAL,
+    AERO_SCALE_CANARD,
+    AERO_SCALE_DAMPING,
+    AERO_SCALE_MOMENT,
+    AERO_SCALE_NORMAL,
+)
 
 CA = 0
 CN = 1
@@ -251,6 +258,15 @@ def aero_force_moment(
     c_a, c_n, c_m, c_l_delta, c_lp, c_mq, c_n_delta, c_m_delta = coefficients_at(
         alpha_grid, mach_grid, table, alpha_total, mach
     )
+    scale = p["aero_scale"]
+    c_a *= scale[AERO_SCALE_AXIAL]
+    c_n *= scale[AERO_SCALE_NORMAL]
+    c_m *= scale[AERO_SCALE_MOMENT]
+    c_lp *= scale[AERO_SCALE_DAMPING]
+    c_mq *= scale[AERO_SCALE_DAMPING]
+    c_n_delta *= scale[AERO_SCALE_CANARD]
+    c_m_delta *= scale[AERO_SCALE_CANARD]
+    c_l_delta *= scale[AERO_SCALE_CANARD]
     area = p["reference_area_m2"]
     length = p["reference_length_m"]
     qbar_s = 0.5 * density * airspeed * airspeed * area

@@ -25,6 +25,14 @@ GIMBAL_ORDER_YAW_PITCH = 1  # yaw ring outer, pitch ring inner
 GIMBAL_LIMIT_BOX = 0  # each axis limited by its servo range
 GIMBAL_LIMIT_CONE = 1  # total deflection limited to gimbal_limit_rad (plus the servo box)
 
+# Columns of ``aero_scale``: multipliers of groups of table coefficients (for randomization).
+AERO_SCALE_AXIAL = 0  # C_A
+AERO_SCALE_NORMAL = 1  # body C_N
+AERO_SCALE_MOMENT = 2  # static C_m about the reference station
+AERO_SCALE_DAMPING = 3  # C_lp and C_mq
+AERO_SCALE_CANARD = 4  # canard control derivatives C_N_delta, C_m_delta, C_l_delta
+AERO_SCALE_NAMES = ("axial", "normal", "moment", "damping", "canard")
+
 PARAMS_DTYPE = np.dtype(
     [
         # Mass properties.
@@ -36,6 +44,11 @@ PARAMS_DTYPE = np.dtype(
         ("reference_area_m2", F8),
         ("reference_length_m", F8),
         ("aero_reference_station_m", F8),  # x (structural) of the tables' moment reference
+        (
+            "aero_scale",
+            F8,
+            (5,),
+        ),  # multipliers of the table coefficients, AERO_SCALE_* (1: nominal)
         # Thrust-vector control.
         ("pivot_station_m", F8, (3,)),  # gimbal pivot, structural frame
         ("gimbal_order", I8),  # GIMBAL_ORDER_*
