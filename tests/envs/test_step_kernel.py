@@ -18,6 +18,7 @@ from tvc_gym.envs import actions as act
 from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
 from tvc_gym.envs.core import Engine
+from tvc_gym.physics import state as sx
 
 
 def _composed_step(e: Engine, a: np.ndarray) -> None:
@@ -82,3 +83,28 @@ def test_fused_step_equals_composed_standalone_objects(source, num, overrides):
             fused.reset_rows(done)
             composed.reset_rows(done)
             np.testing.assert_array_equal(fused.obs, composed.obs)
+
+
+def test_reset_observation_is_the_first_measurement():
+    """At reset the sensors sample the start state: the gyro differs from the true rates by its
+    turn-on bias and noise (nonzero, and under 5 sigma of the 0.1 deg/s default bias plus noise:
+    0.01 rad/s), the AHRS quaternion is within 0.5 deg of the true attitude (aligned, one fused
+    sample), and only the reset rows' sensors advance."""
+    config = load_env_config("attitude_tracking", {"observation": {"source": "sensors"}})
+    e = Engine(config, 3)
+    e.seed(e.rows, [1, 2, 3])
+    e.reset_rows(e.rows)
+    error = e._measured[:, lay.M_OMEGA : lay.M_OMEGA + 3] - e.sim.state[:, sx.OMEGA_BODY]
+    assert np.all(error != 0.0) and np.all(np.abs(error) < 0.01)
+    clocks = e.source.suite._clock.copy()
+    e.reset_rows(np.array([1]))
+    assert np.array_equal(e.source.suite._clock[[0, 2]], clocks[[0, 2]])
+
+    config = load_env_config("attitude_tracking", {})
+    e = Engine(config, 2)
+    e.seed(e.rows, [5, 6])
+    e.reset_rows(e.rows)
+    q_est = e._measured[:, lay.M_Q : lay.M_Q + 4]
+    q_true = e.sim.state[:, sx.Q_BODY_TO_NED]
+    angle = 2.0 * np.degrees(np.arccos(np.minimum(1.0, np.abs(np.sum(q_est * q_true, axis=1)))))
+    assert np.all(angle > 0.0) and np.all(angle < 0.5)

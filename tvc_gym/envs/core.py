@@ -258,7 +258,7 @@ class Engine:
         owned = self._owned_arrays()
         if any(a is not b for a, b in zip(owned, self._ws_owned, strict=True)):
             self._bind_workspace()
-        reset_observation(self._ws, rows, self.source.field_ned_ut)
+        reset_observation(self._ws, rows)
         if not self._all_reset:
             self._reset_once[rows] = True
             self._all_reset = bool(self._reset_once.all())

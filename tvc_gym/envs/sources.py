@@ -9,12 +9,10 @@ runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_M
   rates from the AHRS, calibrated airspeed from the pitot, barometric altitude.
 - ``sensors``: raw gyro, accelerometer and magnetometer, pitot and baro.
 
-At reset the sensors have not sampled yet (sampling advances every vehicle of a suite, and a
-reset of some vehicles of a vector env must not disturb the others), so the *reset* observation
-uses noise-free values of the same quantities (true attitude and rates, CAS, altitude, specific
-force, the magnetometer's field model) and the AHRS starts aligned at the true attitude, as after
-a ground alignment (``step_kernel.reset_observation``). The first step's observation is the first
-sensor sample.
+At reset the sensors of the reset rows are powered on and take their first sample at the start
+state (t = 0), and the AHRS, aligned at the true start attitude as after a ground alignment, fuses
+it: the reset observation is the first measurement (``step_kernel.reset_observation``); the other
+rows of a vector env are not advanced.
 """
 
 from __future__ import annotations
@@ -50,7 +48,6 @@ class MeasurementSource:
         self.config = sensors
         self.suite = None if source == "true" else SensorSuite(sensors, num, control_dt_s)
         self.estimator = AttitudeEstimator(estimator, num) if source == "estimated" else None
-        self.field_ned_ut = np.array(sensors.magnetometer.field_ned_ut)
 
     def reset_rows(self, rows, seeds, noise_scale, q_body_to_ned: np.ndarray) -> None:
         """Power on the sensors of ``rows`` and align their AHRS at ``q``.

@@ -17,16 +17,12 @@ from tvc_gym.envs import actions as act
 from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
 from tvc_gym.physics import sensors_params as sp
-from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.estimator import _estimate_parallel, _estimate_serial
-from tvc_gym.physics.frames import rotate_ned_to_body
-from tvc_gym.physics.sensors import measure_parallel, measure_serial
+from tvc_gym.physics.estimator import _estimate_parallel, _estimate_serial, _estimate_vehicle
+from tvc_gym.physics.sensors import measure_parallel, measure_serial, measure_vehicle
 from tvc_gym.physics.simulator import (
-    O_ALTITUDE,
     O_ANGULAR_ACCEL,
-    O_CAS,
     O_LOAD,
     _step_parallel,
     _step_serial,
@@ -89,20 +85,20 @@ def _sense(ws):
             ws.state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
             ws.gravity, ws.scratch, ws.flight,
         )  # fmt: skip
+    # Structref fields are read once into locals: each read is a reference-count round trip.
     n = ws.state.shape[0]
-    for i in range(n):  # FlightOutputs.specific_force_body_m_s2, .angular_accel_body_rad_s2
-        for k in range(3):
-            ws.specific_force[i, k] = ws.flight[i, O_LOAD + k] * G0
-            ws.angular_accel[i, k] = ws.flight[i, O_ANGULAR_ACCEL + k]
+    flight, force, angular_accel = ws.flight, ws.specific_force, ws.angular_accel
+    for i in range(n):
+        _imu_inputs_row(i, flight, force, angular_accel)
     if ws.parallel:
         measure_parallel(
             ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines, ws.sensor_streams,
-            ws.state, ws.specific_force, ws.angular_accel, ws.wind, ws.raw,
+            ws.state, force, angular_accel, ws.wind, ws.raw,
         )  # fmt: skip
     else:
         measure_serial(
             ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines, ws.sensor_streams,
-            ws.state, ws.specific_force, ws.angular_accel, ws.wind, ws.raw,
+            ws.state, force, angular_accel, ws.wind, ws.raw,
         )  # fmt: skip
     estimated = ws.source == SOURCE_ESTIMATED
     if estimated:
@@ -116,21 +112,34 @@ def _sense(ws):
                 ws.est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready,
                 ws.raw, ws.control_dt, ws.estimate,
             )  # fmt: skip
-    for i in range(n):  # the columns MeasurementSource documents
-        m = ws.measured
-        raw = ws.raw
-        m[i, lay.M_AIRSPEED] = raw[i, sp.O_CAS]
-        m[i, lay.M_ALTITUDE] = raw[i, sp.O_BARO_ALTITUDE]
+    m, raw, estimate = ws.measured, ws.raw, ws.estimate
+    for i in range(n):
+        _measured_row(i, estimated, raw, estimate, m)
+
+
+@jit
+def _imu_inputs_row(i, flight, force, angular_accel):
+    """Row i of ``FlightOutputs.specific_force_body_m_s2`` and ``.angular_accel_body_rad_s2``."""
+    for k in range(3):
+        force[i, k] = flight[i, O_LOAD + k] * G0
+        angular_accel[i, k] = flight[i, O_ANGULAR_ACCEL + k]
+
+
+@jit
+def _measured_row(i, estimated, raw, estimate, m):
+    """The measured columns of row i (``sources``) from the sensor sample and the AHRS output."""
+    m[i, lay.M_AIRSPEED] = raw[i, sp.O_CAS]
+    m[i, lay.M_ALTITUDE] = raw[i, sp.O_BARO_ALTITUDE]
+    for k in range(3):
+        m[i, lay.M_ACCEL + k] = raw[i, sp.O_ACCEL + k]
+        m[i, lay.M_MAG + k] = raw[i, sp.O_MAG + k]
+        if not estimated:
+            m[i, lay.M_OMEGA + k] = raw[i, sp.O_GYRO + k]
+    if estimated:  # AttitudeEstimator.update's output row: q (0:4), omega (7:10)
+        for k in range(4):
+            m[i, lay.M_Q + k] = estimate[i, k]
         for k in range(3):
-            m[i, lay.M_ACCEL + k] = raw[i, sp.O_ACCEL + k]
-            m[i, lay.M_MAG + k] = raw[i, sp.O_MAG + k]
-            if not estimated:
-                m[i, lay.M_OMEGA + k] = raw[i, sp.O_GYRO + k]
-        if estimated:  # AttitudeEstimator.update's output row: q (0:4), omega (7:10)
-            for k in range(4):
-                m[i, lay.M_Q + k] = ws.estimate[i, k]
-            for k in range(3):
-                m[i, lay.M_OMEGA + k] = ws.estimate[i, 7 + k]
+            m[i, lay.M_OMEGA + k] = estimate[i, 7 + k]
 
 
 @jit
@@ -171,33 +180,36 @@ def engine_step(ws, actions):
 
 
 @jit
-def reset_observation(ws, rows, field_ned_ut):
+def reset_observation(ws, rows):
     """The observation of freshly reset ``rows`` (``kernels.observe_rows`` in reset mode).
 
-    Sensor sources first get noise-free measurements of the same quantities (``sources``): true
-    attitude and rates, CAS, altitude, specific force at the CG and the field model
-    ``field_ned_ut`` in body axes.
+    Sensor sources first take the first sensor sample of each reset row at its start state
+    (t = 0; the others' sensors are not advanced) and, for ``estimated``, the AHRS (aligned at the
+    start attitude by the reset) fuses it without propagation: the reset observation is what the
+    flight computer measures at t = 0.
     """
     if ws.source != SOURCE_TRUE:
-        m = ws.measured
+        estimated = ws.source == SOURCE_ESTIMATED
+        state, flight, raw, estimate = ws.state, ws.flight, ws.raw, ws.estimate
+        force, angular_accel = ws.specific_force, ws.angular_accel
+        est_params = ws.est_params[0]
         for j in range(rows.shape[0]):
             i = rows[j]
             flight_output_row(
-                i, ws.state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
-                ws.gravity, ws.scratch, ws.flight,
+                i, state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
+                ws.gravity, ws.scratch, flight,
             )  # fmt: skip
-            x = ws.state[i]
-            for k in range(4):
-                m[i, lay.M_Q + k] = x[sx.Q0 + k]
-            for k in range(3):
-                m[i, lay.M_OMEGA + k] = x[sx.OMEGA_P + k]
-                m[i, lay.M_ACCEL + k] = ws.flight[i, O_LOAD + k] * G0
-            m[i, lay.M_AIRSPEED] = ws.flight[i, O_CAS]
-            m[i, lay.M_ALTITUDE] = ws.flight[i, O_ALTITUDE]
-            m[i, lay.M_MAG], m[i, lay.M_MAG + 1], m[i, lay.M_MAG + 2] = rotate_ned_to_body(
-                x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3],
-                field_ned_ut[0], field_ned_ut[1], field_ned_ut[2],
+            _imu_inputs_row(i, flight, force, angular_accel)
+            measure_vehicle(
+                i, ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines,
+                ws.sensor_streams, state, force, angular_accel, ws.wind, raw,
             )  # fmt: skip
+            if estimated:
+                _estimate_vehicle(
+                    i, est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec,
+                    ws.est_ready, raw, ws.control_dt, estimate,
+                )  # fmt: skip
+            _measured_row(i, estimated, raw, estimate, ws.measured)
     kn.observe_rows(
         rows, kn.MODE_RESET, ws.state, ws.wind, ws.measured, ws.clipped, ws.previous,
         ws.reference, ws.task, ws.steps, ws.diverged, ws.settings, ws.columns, ws.bounds,
