@@ -3,8 +3,10 @@
 Default configurations (every noise source on), N vehicles in varied attitudes, inputs as the
 env passes them (the simulator's state, specific force, angular acceleration, wind). Prints, for
 N = 1 and N = 4096, the min / median over several timed runs of the time per control step for
-measure, update and both, and the cost per vehicle-step. Batches of 64 or more use the
-multi-threaded kernels (as the simulator does).
+measure, update and both, and the cost per vehicle-step. Batches of ``PARALLEL_MIN_VEHICLES``
+or more use the multi-threaded kernels (as the simulator does); the last rows run N = 4096
+through the serial kernels, the per-vehicle cost of one core (steadier than the threaded figures
+on a shared machine, and what a fused per-vehicle kernel would pay).
 
 Usage:
     python benchmarks/bench_sensors.py [--runs 5] [--steps 2000]
@@ -23,17 +25,20 @@ import numpy as np
 SIZES = (1, 4096)
 
 
-def _setup(num_vehicles: int):
+def _setup(num_vehicles: int, serial: bool = False):
     from scipy.spatial.transform import Rotation
 
+    from tvc_gym.physics import estimator as estimator_module
+    from tvc_gym.physics import sensors as sensors_module
     from tvc_gym.physics import state as sx
-    from tvc_gym.physics.estimator import AttitudeEstimator
-    from tvc_gym.physics.sensors import SensorSuite
 
-    suite = SensorSuite(None, num_vehicles, 0.01)
+    suite = sensors_module.SensorSuite(None, num_vehicles, 0.01)
     suite.reset(list(range(num_vehicles)))
-    estimator = AttitudeEstimator(None, num_vehicles)
+    estimator = estimator_module.AttitudeEstimator(None, num_vehicles)
     estimator.reset()
+    if serial:  # the drivers' serial loops (private attributes: a benchmark's view)
+        suite._kernel = sensors_module.measure_serial
+        estimator._kernel = estimator_module.estimate_serial
     rot = Rotation.random(num_vehicles, random_state=0)
     state = np.zeros((num_vehicles, sx.NX))
     state[:, sx.Q_BODY_TO_NED] = rot.as_quat(scalar_first=True)
@@ -45,9 +50,11 @@ def _setup(num_vehicles: int):
     return suite, estimator, (state, force, zeros, zeros)
 
 
-def time_steps(num_vehicles: int, steps: int, runs: int) -> dict[str, list[float]]:
+def time_steps(
+    num_vehicles: int, steps: int, runs: int, serial: bool = False
+) -> dict[str, list[float]]:
     """Seconds per control step of ``runs`` timed runs (after one warm-up run)."""
-    suite, estimator, inputs = _setup(num_vehicles)
+    suite, estimator, inputs = _setup(num_vehicles, serial)
     timings: dict[str, list[float]] = {"measure": [], "update": [], "both": []}
     for run in range(runs + 1):
         measure_s = update_s = 0.0
@@ -69,14 +76,18 @@ def time_steps(num_vehicles: int, steps: int, runs: int) -> dict[str, list[float
 def report(runs: int = 5, steps: int | None = None) -> None:
     """Print the cost per control step of measure + update at N = 1 and N = 4096."""
     print("sensors + AHRS per control step (SensorSuite.measure + AttitudeEstimator.update)")
-    print(f"{'N':>6} {'part':>8} {'min us':>10} {'median us':>10} {'ns/vehicle':>11}")
-    for n in SIZES:
+    print(f"{'N':>6} {'kernels':>8} {'part':>8} {'min us':>10} {'median us':>10} "
+          f"{'ns/vehicle':>11}")  # fmt: skip
+    from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES
+
+    for n, serial in [(n, False) for n in SIZES] + [(SIZES[-1], True)]:
         count = steps if steps is not None else (2000 if n == 1 else 100)
-        timings = time_steps(n, count, runs)
+        timings = time_steps(n, count, runs, serial)
+        kind = "serial" if serial or n < PARALLEL_MIN_VEHICLES else "threaded"
         for part in ("measure", "update", "both"):
             lo = min(timings[part]) * 1e6
             mid = statistics.median(timings[part]) * 1e6
-            print(f"{n:>6} {part:>8} {lo:>10.1f} {mid:>10.1f} {1e3 * mid / n:>11.1f}")
+            print(f"{n:>6} {kind:>8} {part:>8} {lo:>10.1f} {mid:>10.1f} {1e3 * mid / n:>11.1f}")
 
 
 def main() -> None:

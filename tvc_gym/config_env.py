@@ -191,6 +191,11 @@ class ObservationConfig(_Frozen):
 
     source: Literal["estimated", "sensors", "true"]
     fields: tuple[str, ...] | None = None
+    ahrs_alignment: Literal["attitude_and_bias", "attitude"] = Field(
+        default="attitude_and_bias",
+        description="what a reset's ground alignment gives the AHRS: the true attitude and gyro "
+        "bias (uncertainties: the estimator's initial std), or the attitude only (bias zero)",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> ObservationConfig:
@@ -301,11 +306,17 @@ Randomization = Annotated[
 ]
 
 
-ALIGNED_AHRS = {"initial_attitude_std_deg": 1.0}
-"""Estimator defaults of an env: every reset aligns the AHRS at the true attitude (as a ground
-alignment would), so its initial attitude uncertainty is an alignment's ~1 deg, not the 30 deg of
-a cold start (``EstimatorConfig``'s default). With 30 deg the first accelerometer update rotated
-the aligned estimate by > 10 deg in 40 of 64 turbulent episodes (issue 7's baseline study)."""
+ALIGNED_AHRS = {"initial_attitude_std_deg": 1.0, "initial_gyro_bias_std_deg_s": 0.01}
+"""Estimator defaults of an env: every reset aligns the AHRS at the true attitude and, by default
+(``observation.ahrs_alignment``), the gyros' true bias, as a ground alignment at rest would, so
+its initial uncertainties are an alignment's ~1 deg and ~0.01 deg/s (a 30 s alignment at rest
+learns the bias to ~0.003 deg/s, tests/physics/test_estimator.py), not a cold start's 30 deg and
+0.2 deg/s (``EstimatorConfig``'s defaults). With 30 deg the first accelerometer update rotated
+the aligned estimate by > 10 deg in 40 of 64 turbulent episodes (issue 7's baseline study);
+started in flight with the bias unknown, manoeuvre accelerations leak into the bias estimate and
+6 % of forward-flight runs exceed 1 deg RMS (tests/physics/test_estimator_flight.py). With
+``ahrs_alignment: attitude``, raise ``estimator.initial_gyro_bias_std_deg_s`` to the sensors'
+turn-on spread."""
 
 
 class EnvConfig(_Frozen):

@@ -22,7 +22,7 @@ from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
 from types import MappingProxyType
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, Strict, ValidationError
 
@@ -282,7 +282,11 @@ class SensorsConfig(_WithProvenance):
 
 
 class EstimatorConfig(_WithProvenance):
-    """Tuning of the multiplicative EKF (``tvc_gym.physics.estimator``; docs/sensors.md 7)."""
+    """Tuning of the multiplicative EKF (``tvc_gym.physics.estimator``; docs/sensors.md 7).
+
+    ``mag_declination_deg`` and (for ``mag_update: vector``) ``mag_inclination_deg`` are the
+    reference field and must match the site's (``SensorsConfig.magnetometer``'s in simulation).
+    """
 
     gyro_noise_density_deg_s_rthz: Real = Field(
         default=0.01, gt=0.0, le=10.0, description="[deg/s/sqrt(Hz)] attitude process noise"
@@ -293,17 +297,29 @@ class EstimatorConfig(_WithProvenance):
     accel_noise_m_s2: Real = Field(
         default=0.3, gt=0.0, le=100.0, description="[m/s^2] per-sample gravity-reference noise"
     )
+    accel_airspeed_gain_per_s: Real = Field(
+        default=1.0, ge=0.0, le=100.0, description="[1/s] added noise per m/s of airspeed (CAS)"
+    )
     accel_residual_gain: Real = Field(
         default=8.0, ge=0.0, le=100.0, description="[-] noise inflation per rad of residual"
     )
     accel_gate_m_s2: Real = Field(
         default=3.0, gt=0.0, le=100.0, description="[m/s^2] skip the update if |(|f| - g)| above"
     )
+    mag_update: Literal["vector", "heading"] = Field(
+        default="vector", description="fuse the field's direction, or only its heading"
+    )
+    mag_noise_deg: Real = Field(
+        default=0.5, gt=0.0, le=90.0, description="[deg] per-sample field-direction noise"
+    )
     heading_noise_deg: Real = Field(
-        default=3.0, gt=0.0, le=90.0, description="[deg] per-sample magnetic heading noise"
+        default=3.0, gt=0.0, le=90.0, description="[deg] per-sample heading noise (heading)"
     )
     mag_declination_deg: Real = Field(
         default=0.0, ge=-180.0, le=180.0, description="[deg] reference declination"
+    )
+    mag_inclination_deg: Real = Field(
+        default=60.0, ge=-90.0, le=90.0, description="[deg] reference dip, down positive (vector)"
     )
     mag_min_horizontal_fraction: Real = Field(
         default=0.1, ge=0.0, lt=1.0, description="[-] skip heading if |m_horizontal| / |m| below"
@@ -312,7 +328,7 @@ class EstimatorConfig(_WithProvenance):
         default=30.0, gt=0.0, le=180.0, description="[deg] initial 1-sigma per axis"
     )
     initial_gyro_bias_std_deg_s: Real = Field(
-        default=0.5, gt=0.0, le=100.0, description="[deg/s] initial 1-sigma per axis"
+        default=0.2, gt=0.0, le=100.0, description="[deg/s] initial 1-sigma per axis"
     )
 
     gyro_noise_density_rad_s_rthz = _derived(
@@ -323,6 +339,8 @@ class EstimatorConfig(_WithProvenance):
     )
     heading_noise_rad = _derived(lambda self: _deg_to_rad(self.heading_noise_deg), "[rad]")
     mag_declination_rad = _derived(lambda self: _deg_to_rad(self.mag_declination_deg), "[rad]")
+    mag_inclination_rad = _derived(lambda self: _deg_to_rad(self.mag_inclination_deg), "[rad]")
+    mag_noise_rad = _derived(lambda self: _deg_to_rad(self.mag_noise_deg), "[rad]")
     initial_attitude_std_rad = _derived(
         lambda self: _deg_to_rad(self.initial_attitude_std_deg), "[rad]"
     )

@@ -15,11 +15,13 @@ from scipy.spatial.transform import Rotation
 
 from tvc_gym.config_sensors import (
     AccelConfig,
+    ConfigError,
     EstimatorConfig,
     GyroConfig,
     ImuConfig,
     MagnetometerConfig,
     SensorsConfig,
+    parse_estimator,
 )
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.atmosphere import G0
@@ -189,7 +191,7 @@ def test_rms_error_below_1_deg_during_hover_manoeuvre():
     rates up to 33 deg/s), specific force along the thrust axis only (so the accelerometer never
     sees gravity's direction while tilted), default noise, 8 seeds: after 20 s of alignment at
     rest the RMS attitude error over the 60 s manoeuvre is below 1 deg for every vehicle
-    (measured 0.15-0.51 deg) and never exceeds 2 deg (measured 0.57)."""
+    (measured 0.15-0.50 deg) and never exceeds 2 deg (measured 0.70)."""
     rest = 20.0
     t, q_true, q_est = run(hover_manoeuvre(rest), thrust_force, rest + 60.0, seeds=list(range(8)))
     err = attitude_error_deg(q_true[:, None], q_est)[t >= rest]
@@ -218,7 +220,7 @@ def test_no_divergence_through_pitch_90(rate_rad_s):
 
 def test_gyro_bias_is_estimated_at_rest():
     """30 s at rest, nose up: the estimated bias matches the drawn turn-on bias within 0.01 deg/s
-    per axis (from 0.1 deg/s; measured within 0.003). The Gauss-Markov part is off here so the
+    per axis (from 0.1 deg/s; measured within 0.0013). The Gauss-Markov part is off here so the
     true bias is exactly the turn-on draw."""
     sensors = SensorsConfig(imu=ImuConfig(gyro=GyroConfig(bias_instability_deg_h=0.0)))
     seeds = [1, 2, 3, 4]
@@ -282,6 +284,52 @@ def test_slower_accelerometer_and_magnetometer_are_fused_when_fresh():
     assert attitude_error_deg(q_true[:, None], q_est)[t >= 5.0].max() < 1.0
 
 
+@pytest.mark.parametrize("mode", ["vector", "heading"])
+def test_magnetometer_alone_observes_what_the_field_direction_can(mode):
+    """Accelerometer never fused, level at rest, no gyro bias, initial errors of 3 deg about NED
+    east (normal to the 60 deg-dip field B), about B itself and about down. The vector update
+    removes every rotation that moves the field (east, and down's part normal to B) to below
+    0.1 deg in 5 s and leaves the one about B where it was (within 0.1 deg, the second-order
+    terms of composing 3 deg rotations: one vector cannot observe it); the heading update never
+    tilts (within 0.1 deg) and turns the estimate about down until the field's horizontal part
+    reads north: a north tilt e_N leaves e_N tan(dip) about down, so it too keeps the rotation
+    about B. (Without the covariance reset of every fold, the vector case drifted 0.8 deg about
+    B on magnetometer noise alone.)"""
+    field = np.array([0.5, 0.0, math.sqrt(3.0) / 2.0])
+    axes = np.array([[0.0, 1.0, 0.0], field, [0.0, 0.0, 1.0]])
+    errors = Rotation.from_rotvec(math.radians(3.0) * axes)  # NED-frame errors
+    n = len(axes)
+    gyro = GyroConfig(turn_on_bias_std_deg_s=0.0, bias_instability_deg_h=0.0)
+    suite = SensorSuite(SensorsConfig(imu=ImuConfig(gyro=gyro)), n, DT)  # no bias to drift on
+    suite.reset(list(range(n)))
+    est = AttitudeEstimator(EstimatorConfig(mag_update=mode, initial_attitude_std_deg=10.0), n)
+    est.reset(errors.as_quat(scalar_first=True))
+    x = np.zeros((n, sx.NX))
+    x[:, sx.Q0] = 1.0
+    force = np.tile([0.0, 0.0, -G0], (n, 1))
+
+    class MagOnly:  # the suite's samples with the accelerometer marked as not new
+        pass
+
+    for _ in range(500):
+        r = suite.measure(0.0, x, force, 0 * force, 0 * force)
+        MagOnly.gyro_rad_s, MagOnly.accel_m_s2, MagOnly.mag = r.gyro_rad_s, r.accel_m_s2, r.mag
+        MagOnly.new_sample = r.new_sample.copy()
+        MagOnly.new_sample[:, 1] = False
+        out = est.update(MagOnly, DT)
+    residual = Rotation.from_quat(out.q_body_to_ned, scalar_first=True).as_rotvec()  # NED frame
+    along = residual @ field
+    across = np.linalg.norm(residual - along[:, None] * field, axis=1)
+    if mode == "vector":
+        assert np.degrees(across).max() < 0.1
+        np.testing.assert_allclose(np.degrees(along), [0.0, 3.0, 3.0 * field[2]], atol=0.1)
+    else:
+        tilt = np.degrees(errors.as_rotvec()[:, :2])
+        np.testing.assert_allclose(np.degrees(residual[:, :2]), tilt, atol=0.1)
+        down = tilt[:, 0] * field[2] / field[0]  # where the field's heading reads north
+        np.testing.assert_allclose(np.degrees(residual[:, 2]), down, atol=0.1)
+
+
 # --- batching and bad input -------------------------------------------------------------------
 
 
@@ -326,3 +374,23 @@ def test_bad_input_is_reported():
         est.update(Bad, DT)
     with pytest.raises(ValueError, match="dt_s"):
         est.update(Bad, 0.0)
+    Bad.gyro_rad_s = np.zeros((2, 3))
+    Bad.calibrated_airspeed_m_s = np.zeros(3)
+    with pytest.raises(ValueError, match=r"calibrated_airspeed_m_s must have shape \(2,\)"):
+        est.update(Bad, DT)
+
+
+def test_estimator_config_names_bad_keys():
+    """The new estimator fields validate like the others: dotted key, allowed range, value."""
+    with pytest.raises(ConfigError) as info:
+        parse_estimator({"mag_update": "both", "mag_inclination_deg": 95.0,
+                         "accel_airspeed_gain_per_s": -1.0}, prefix="estimator")  # fmt: skip
+    assert sorted(info.value.problems) == [
+        "estimator.accel_airspeed_gain_per_s: out of range, allowed [0, 100], got -1.0",
+        "estimator.mag_inclination_deg: out of range, allowed [-90, 90], got 95.0",
+        "estimator.mag_update: not an allowed value, allowed one of 'vector', 'heading', "
+        "got 'both'",
+    ]
+    config = parse_estimator({"mag_inclination_deg": {"value": 64.5, "source": "WMM"}})
+    assert config.mag_inclination_rad == pytest.approx(math.radians(64.5))
+    assert config.provenance == {"mag_inclination_deg": "WMM"}

@@ -33,7 +33,7 @@ from tvc_gym.envs.step_kernel import OK, engine_step, reset_observation
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
-from tvc_gym.physics.actuators import servo_discretization
+from tvc_gym.physics.actuators import discretize_servos
 from tvc_gym.physics.estimator import AttitudeEstimator
 from tvc_gym.physics.rng import next_uniform, seed_streams
 from tvc_gym.physics.sensors import SensorSuite
@@ -89,8 +89,9 @@ class Engine:
         self.control_dt_s = self.sim.control_dt_s
         source = config.observation.source
         self.source = MeasurementSource(
-            source, n, self.control_dt_s, config.sensors, config.estimator
-        )
+            source, n, self.control_dt_s, config.sensors, config.estimator,
+            align_bias=config.observation.ahrs_alignment == "attitude_and_bias",
+        )  # fmt: skip
         self.action_mode = config.action.mode
         self.action_names = ACTION_NAMES[self.action_mode]
         fields = config.observation.fields or default_fields(config)
@@ -291,7 +292,9 @@ class Engine:
         self.sampler.apply(params, values)
         self.sim.params[rows] = params
         if self.sampler.servo_dynamics:  # the simulator's per-vehicle servo discretization
-            self.sim._coeffs[rows] = servo_discretization(params, self.sim.dt_s)
+            coeffs = np.empty((rows.size, sx.NUM_SERVOS, 6))
+            discretize_servos(params, self.sim.dt_s, coeffs)  # the set was checked at build
+            self.sim._coeffs[rows] = coeffs
 
     def _unpack(self, rows, records: Sequence[Mapping], start, start_cmd) -> None:
         """Write replay records into the row arrays and the staging start arrays."""

@@ -11,7 +11,8 @@ runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_M
 
 At reset the sensors of the reset rows are powered on and take their first sample at the start
 state (t = 0), and the AHRS, aligned at the true start attitude as after a ground alignment, fuses
-it: the reset observation is the first measurement (``step_kernel.reset_observation``); the other
+it (with the gyros' true bias by default: ``observation.ahrs_alignment``): the reset observation is
+the first measurement (``step_kernel.reset_observation``); the other
 rows of a vector env are not advanced.
 """
 
@@ -33,6 +34,7 @@ class MeasurementSource:
         control_dt_s: control step [s].
         sensors: sensor configuration (every vehicle, unless ``reset_rows`` gets per-row ones).
         estimator: AHRS tuning.
+        align_bias: a reset's ground alignment also gives the AHRS the gyros' true bias.
     """
 
     def __init__(
@@ -42,8 +44,10 @@ class MeasurementSource:
         control_dt_s: float,
         sensors: SensorsConfig,
         estimator: EstimatorConfig,
+        align_bias: bool = True,
     ) -> None:
         self.source = source
+        self.align_bias = align_bias
         self.control_dt_s = control_dt_s
         self.config = sensors
         self.suite = None if source == "true" else SensorSuite(sensors, num, control_dt_s)
@@ -62,7 +66,8 @@ class MeasurementSource:
             return
         self.suite.reset(seeds, None, indices=rows, noise_scale=noise_scale)
         if self.estimator is not None:
-            self.estimator.reset(q_body_to_ned, indices=rows)
+            bias = self.suite.gyro_bias_rad_s(rows) if self.align_bias else None
+            self.estimator.reset(q_body_to_ned, indices=rows, gyro_bias_rad_s=bias)
 
     def describe(self, i: int) -> dict | None:
         """The sensor suite's record of vehicle i (seed, configuration, turn-on draws)."""

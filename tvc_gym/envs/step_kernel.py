@@ -19,7 +19,7 @@ from tvc_gym.envs import layout as lay
 from tvc_gym.physics import sensors_params as sp
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.estimator import _estimate_parallel, _estimate_serial, _estimate_vehicle
+from tvc_gym.physics.estimator import estimate_parallel, estimate_serial, estimate_vehicle
 from tvc_gym.physics.sensors import measure_parallel, measure_serial, measure_vehicle
 from tvc_gym.physics.simulator import (
     O_ANGULAR_ACCEL,
@@ -103,12 +103,12 @@ def _sense(ws):
     estimated = ws.source == SOURCE_ESTIMATED
     if estimated:
         if ws.parallel:
-            _estimate_parallel(
+            estimate_parallel(
                 ws.est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready,
                 ws.raw, ws.control_dt, ws.estimate,
             )  # fmt: skip
         else:
-            _estimate_serial(
+            estimate_serial(
                 ws.est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready,
                 ws.raw, ws.control_dt, ws.estimate,
             )  # fmt: skip
@@ -205,7 +205,7 @@ def reset_observation(ws, rows):
                 ws.sensor_streams, state, force, angular_accel, ws.wind, raw,
             )  # fmt: skip
             if estimated:
-                _estimate_vehicle(
+                estimate_vehicle(
                     i, est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec,
                     ws.est_ready, raw, ws.control_dt, estimate,
                 )  # fmt: skip

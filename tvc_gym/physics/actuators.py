@@ -262,14 +262,29 @@ def servo_discretization(params: np.ndarray, dt_s: float) -> np.ndarray:
             if not p["servo_min_rad"][s] <= p["servo_max_rad"][s]:
                 rng = (float(p["servo_min_rad"][s]), float(p["servo_max_rad"][s]))
                 raise _fail(i, s, "servo_min_rad, servo_max_rad", "must have min <= max", rng)
-            if order == 1:
-                a11 = math.exp(-dt_s / p["servo_time_constant_s"][s])
-                coeffs[i, s] = (a11, 0.0, 0.0, 0.0, 1.0 - a11, 0.0)
-            else:
-                wn = float(p["servo_natural_frequency_rad_s"][s])
-                a11, a12, a21, a22 = _second_order_zoh(wn, float(p["servo_damping_ratio"][s]), dt_s)
-                coeffs[i, s] = (a11, a12, a21, a22, 1.0 - a11, -a21)
+    discretize_servos(recs, float(dt_s), coeffs)
     return coeffs
+
+
+@jit
+def discretize_servos(params, dt_s, out):
+    """``servo_discretization``'s coefficients into ``out`` (N, 6, 6), without its checks.
+
+    For records already validated (e.g. the env's randomized vehicles, checked when their
+    randomization set was built).
+    """
+    for i in range(params.shape[0]):
+        p = params[i]
+        for s in range(NUM_SERVOS):
+            if p["servo_order"][s] == 1:
+                a11 = math.exp(-dt_s / p["servo_time_constant_s"][s])
+                a12, a21, a22, b2 = 0.0, 0.0, 0.0, 0.0
+            else:
+                wn = p["servo_natural_frequency_rad_s"][s]
+                a11, a12, a21, a22 = _second_order_zoh(wn, p["servo_damping_ratio"][s], dt_s)
+                b2 = -a21
+            row = out[i, s]
+            row[0], row[1], row[2], row[3], row[4], row[5] = a11, a12, a21, a22, 1.0 - a11, b2
 
 
 def servo_delay_steps(params: np.ndarray, dt_s: float) -> np.ndarray:

@@ -2,12 +2,15 @@
 
 The flight computer's attitude estimate from the gyro, accelerometer and magnetometer samples of
 ``tvc_gym.physics.sensors.SensorSuite`` (or any recorded data with the same fields), N vehicles
-in one compiled call. Why a multiplicative EKF rather than a Mahony/Madgwick filter: it is the
-filter class of the paper's hardware (the UM7 and the VN-100 both run an EKF), it estimates the
-gyro bias with a covariance that sets its own gains (fast convergence from a large initial
-error, then low gain; no hand-tuned proportional/integral pair), and its 3-parameter error state
-on top of a quaternion has no singularity anywhere, pitch = +-90 deg included (the vehicle
-hovers nose up). Equations and references: ``tvc_gym.physics.estimator_mekf``; tuning:
+in one compiled call; the pitot's calibrated airspeed tells it how far to trust gravity's
+direction (in forward flight the specific force includes the flight path's acceleration).
+
+Why a multiplicative EKF rather than a Mahony/Madgwick filter: it is the filter class of the
+paper's hardware (the UM7 and the VN-100 both run an EKF), it estimates the gyro bias with a
+covariance that sets its own gains (fast convergence from a large initial error, then low gain;
+no hand-tuned proportional/integral pair), and its 3-parameter error state on top of a
+quaternion has no singularity anywhere, pitch = +-90 deg included (the vehicle hovers nose up).
+Equations and references: ``tvc_gym.physics.estimator_mekf``; tuning:
 ``tvc_gym.config_sensors.EstimatorConfig`` and docs/sensors.md section 7.
 
 Example:
@@ -42,6 +45,7 @@ from tvc_gym.physics.sensors_params import (
     NOUT,
     NUM_SENSORS,
     O_ACCEL,
+    O_CAS,
     O_GYRO,
     O_MAG,
     O_NEW,
@@ -66,6 +70,10 @@ ESTIMATOR_PARAMS_DTYPE = np.dtype(
         ("mag_min_horizontal_fraction", np.float64),
         ("initial_attitude_var", np.float64),  # [rad^2]
         ("initial_bias_var", np.float64),  # [rad^2/s^2]
+        ("accel_airspeed_gain_per_s", np.float64),  # [1/s] gravity noise per m/s of CAS
+        ("mag_vector", np.int64),  # 1: field-direction update, 0: heading only
+        ("mag_reference", np.float64, (3,)),  # unit reference field, NED
+        ("mag_var", np.float64),  # [rad^2] per sample and component
     ]
 )
 
@@ -101,6 +109,12 @@ def pack_estimator_params(config) -> np.ndarray:
     p["mag_min_horizontal_fraction"] = config.mag_min_horizontal_fraction
     p["initial_attitude_var"] = config.initial_attitude_std_rad**2
     p["initial_bias_var"] = config.initial_gyro_bias_std_rad_s**2
+    p["accel_airspeed_gain_per_s"] = config.accel_airspeed_gain_per_s
+    p["mag_vector"] = config.mag_update == "vector"
+    inc, dec = config.mag_inclination_rad, config.mag_declination_rad
+    p["mag_reference"][0] = (math.cos(inc) * math.cos(dec), math.cos(inc) * math.sin(dec),
+                             math.sin(inc))  # fmt: skip
+    p["mag_var"] = config.mag_noise_rad**2
     return p
 
 
@@ -114,8 +128,38 @@ def _initial_covariance(p, cov, i):
         cov[i, 3 + a, 3 + a] = p["initial_bias_var"]
 
 
+@jit
+def _reset_rows(p, est, cov, ready, rows, q, bias, given):
+    """``AttitudeEstimator.reset`` of ``rows``; returns the first bad input row (else -1)."""
+    if given:
+        for j in range(rows.shape[0]):
+            norm = math.sqrt(q[j, 0] ** 2 + q[j, 1] ** 2 + q[j, 2] ** 2 + q[j, 3] ** 2)
+            if not (norm >= 1e-9 and math.isfinite(norm)):
+                return j
+            for k in range(3):
+                if not math.isfinite(bias[j, k]):
+                    return j
+    for j in range(rows.shape[0]):
+        i = rows[j]
+        est[i, :] = 0.0
+        cov[i, :, :] = 0.0
+        if given:
+            norm = math.sqrt(q[j, 0] ** 2 + q[j, 1] ** 2 + q[j, 2] ** 2 + q[j, 3] ** 2)
+            for k in range(4):
+                est[i, E_Q + k] = q[j, k] / norm
+            for k in range(3):
+                est[i, E_B + k] = bias[j, k]
+                cov[i, k, k] = p["initial_attitude_var"]
+                cov[i, 3 + k, 3 + k] = p["initial_bias_var"]
+            ready[i] = 1
+        else:
+            est[i, E_Q] = 1.0
+            ready[i] = 0
+    return -1
+
+
 @jit_outlined
-def _estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out):
+def estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out):
     """Vehicle ``i``'s update (or its initialisation) and its output row (whole-batch arrays)."""
     if ready[i] == 0:  # waiting for a first accelerometer + magnetometer sample
         if initialize_from_vectors(est, i, raw, p["declination_rad"]):
@@ -143,17 +187,19 @@ def _estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out):
 
 
 @jit
-def _estimate_serial(params, est, cov, work, vec, ready, raw, dt, out):
+def estimate_serial(params, est, cov, work, vec, ready, raw, dt, out):
+    """``estimate_vehicle`` for every vehicle (the arrays of ``AttitudeEstimator``)."""
     p = params[0]
     for i in range(est.shape[0]):
-        _estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out)
+        estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out)
 
 
 @jit_parallel
-def _estimate_parallel(params, est, cov, work, vec, ready, raw, dt, out):
+def estimate_parallel(params, est, cov, work, vec, ready, raw, dt, out):
+    """``estimate_serial``, threaded (same results, vehicle by vehicle)."""
     for k in numba.prange(est.shape[0]):
         i = np.int64(k)  # prange's index is unsigned: one specialisation for both drivers
-        _estimate_vehicle(i, params[0], est, cov, work, vec, ready, raw, dt, out)
+        estimate_vehicle(i, params[0], est, cov, work, vec, ready, raw, dt, out)
 
 
 def _default_config():
@@ -163,13 +209,24 @@ def _default_config():
 
 
 def _assemble(readings, n: int) -> np.ndarray:
-    """The (N, NOUT) sample array from an object with gyro, accelerometer and magnetometer."""
+    """The (N, NOUT) sample array from an object with gyro, accelerometer and magnetometer.
+
+    The calibrated airspeed is optional (absent: 0, no in-flight de-weighting of gravity).
+    """
     raw = np.zeros((n, NOUT))
     for name, column in (("gyro_rad_s", O_GYRO), ("accel_m_s2", O_ACCEL), ("mag", O_MAG)):
         value = np.asarray(getattr(readings, name), dtype=np.float64)
         if value.shape != (n, 3):
             raise ValueError(f"{name} must have shape ({n}, 3), got {value.shape}")
         raw[:, column : column + 3] = value
+    airspeed = getattr(readings, "calibrated_airspeed_m_s", None)
+    if airspeed is not None:
+        airspeed = np.asarray(airspeed, dtype=np.float64)
+        if airspeed.shape != (n,):
+            raise ValueError(
+                f"calibrated_airspeed_m_s must have shape ({n},), got {airspeed.shape}"
+            )
+        raw[:, O_CAS] = airspeed
     fresh = getattr(readings, "new_sample", None)
     if fresh is None:
         raw[:, O_NEW : O_NEW + NUM_SENSORS] = 1.0
@@ -201,37 +258,48 @@ class AttitudeEstimator:
         self._work = np.zeros((n, 3, 3, 3))
         self._vec = np.zeros((n, 2, 6))
         self._ready = np.zeros(n, dtype=np.int64)
-        self._kernel = _estimate_parallel if n >= PARALLEL_MIN_VEHICLES else _estimate_serial
+        self._kernel = estimate_parallel if n >= PARALLEL_MIN_VEHICLES else estimate_serial
 
-    def reset(self, q_body_to_ned: np.ndarray | None = None, indices=None) -> None:
-        """Restart the filter: zero bias, initial covariance from the configuration.
+    def reset(
+        self,
+        q_body_to_ned: np.ndarray | None = None,
+        indices=None,
+        gyro_bias_rad_s: np.ndarray | None = None,
+    ) -> None:
+        """Restart the filter: initial covariance from the configuration.
 
         Args:
             q_body_to_ned: (N, 4) (or (len(indices), 4), or (4,) for all) initial guess;
                 None: initialise each vehicle from its first accelerometer + magnetometer
                 sample (TRIAD) at the next ``update``, which then only initialises.
             indices: which vehicles to reset (default all).
+            gyro_bias_rad_s: with ``q_body_to_ned``: (k, 3) or (3,) initial bias estimates, e.g.
+                what a ground alignment learnt (``initial_gyro_bias_std_deg_s`` is then their
+                uncertainty); default zero.
         """
         rows = vehicle_rows(indices, self.num_vehicles)
-        self._est[rows] = 0.0
-        self._est[rows, E_Q] = 1.0
-        self._cov[rows] = 0.0
-        self._ready[rows] = 0
-        if q_body_to_ned is None:
-            return
-        q = np.asarray(q_body_to_ned, dtype=np.float64)
-        q = np.broadcast_to(q, (len(rows), 4)) if q.shape == (4,) else q
-        if q.shape != (len(rows), 4) or not np.all(np.isfinite(q)):
-            raise ValueError(f"q_body_to_ned must be finite, shape ({len(rows)}, 4); got {q.shape}")
-        norm = np.linalg.norm(q, axis=1)
-        if np.any(norm < 1e-9):
-            raise ValueError("q_body_to_ned must be nonzero quaternions")
-        self._est[rows, E_Q : E_Q + 4] = q / norm[:, None]
-        p = self._params[0]
-        for i in range(3):
-            self._cov[rows, i, i] = p["initial_attitude_var"]
-            self._cov[rows, 3 + i, 3 + i] = p["initial_bias_var"]
-        self._ready[rows] = 1
+        k = rows.size
+        given = q_body_to_ned is not None
+        q = np.zeros((k, 4))
+        if given:
+            q = np.asarray(q_body_to_ned, dtype=np.float64)
+            q = np.broadcast_to(q, (k, 4)) if q.shape == (4,) else q
+            if q.shape != (k, 4):
+                raise ValueError(f"q_body_to_ned must have shape ({k}, 4), got {q.shape}")
+        bias = np.zeros((k, 3))
+        if gyro_bias_rad_s is not None:
+            if not given:
+                raise ValueError("gyro_bias_rad_s needs q_body_to_ned (an aligned start)")
+            bias = np.asarray(gyro_bias_rad_s, dtype=np.float64)
+            bias = np.broadcast_to(bias, (k, 3)) if bias.shape == (3,) else bias
+            if bias.shape != (k, 3):
+                raise ValueError(f"gyro_bias_rad_s must have shape ({k}, 3), got {bias.shape}")
+        bad = _reset_rows(self._params[0], self._est, self._cov, self._ready, rows, q, bias, given)
+        if bad >= 0:
+            raise ValueError(
+                f"q_body_to_ned and gyro_bias_rad_s must be finite and q nonzero; row {bad}: "
+                f"q = {q[bad].tolist()}, bias = {bias[bad].tolist()}"
+            )
 
     def update(self, readings, dt_s: float) -> EstimatorOutput:
         """Advance by ``dt_s`` with one step of sensor readings.
@@ -239,8 +307,9 @@ class AttitudeEstimator:
         Args:
             readings: a ``SensorReadings`` (its ``raw`` array is read directly), or any object
                 with ``gyro_rad_s``, ``accel_m_s2``, ``mag`` (N, 3) arrays and optionally
-                ``new_sample`` (N, 5) bool: accelerometer and magnetometer are fused only where
-                their sample is new; default all new.
+                ``calibrated_airspeed_m_s`` (N,) (default 0) and ``new_sample`` (N, 5) bool:
+                accelerometer and magnetometer are fused only where their sample is new;
+                default all new.
             dt_s: time since the previous update [s] (the control step).
         """
         if not (math.isfinite(dt_s) and dt_s > 0.0):

@@ -11,22 +11,32 @@ Attitude Determination and Control*, section 6.2 (its equations cited below as M
   ``q <- q (x) exp(w dt)`` and ``P <- Phi P Phi^T + Q`` with
   ``Phi = [[R, -dt I], [0, I]]``, ``R = exp(-[w x] dt)`` (MC section 6.2; the bias block to first
   order), ``Q = diag(sigma_g^2 dt I, sigma_b^2 dt I)``;
-- gravity-direction update: the measured up ``u = f / |f|`` against the predicted
-  ``u_hat = C^T (0, 0, -1)``, as the rotation vector ``z`` that turns ``u`` onto ``u_hat``
-  (exact at any angle), ``z = P_perp dtheta + v`` with ``P_perp = I - u_hat u_hat^T`` (a body
-  vector ``v = C^T v_ned`` perturbs as ``v_hat + [v_hat x] dtheta``, and
-  ``u x u_hat = P_perp dtheta`` to first order), noise
-  ``sigma_a^2 / |f|^2 + k^2 max(|z|^2 - tr(P_perp P P_perp), 0)`` per component (the second,
-  robust term de-weights residuals beyond what the covariance explains: manoeuvre
-  accelerations rather than attitude error),
-  skipped when ``||f| - g0| > gate``;
-- magnetic heading update: the angle of the horizontal part of ``C m`` against the reference
-  declination, ``H = [e3^T C, 0]`` (a rotation about NED down; tilt is left to gravity);
-- each scalar measurement is processed in turn (uncorrelated noise): the three gravity components
-  from the predicted state, then the heading; after a tilt correction above 1e-3 rad the error
-  is first folded into ``q`` and ``b`` (P carried into the corrected frame) so that the heading
-  is linearised about the corrected attitude (sequential processing with relinearisation);
-  finally the error is folded in and reset to zero.
+- direction updates (gravity, and the magnetic field in ``vector`` mode): a measured unit vector
+  ``m`` against its prediction ``u = C^T r`` (``r`` the NED reference: up ``(0, 0, -1)``, or the
+  field direction from the configured declination and inclination), as the rotation vector
+  ``z`` that turns ``m`` onto ``u`` (exact at any angle), ``z = P_perp dtheta + v`` with
+  ``P_perp = I - u u^T`` (a body vector ``v = C^T v_ned`` perturbs as ``v_hat + [v_hat x]
+  dtheta``, and ``m x u = P_perp dtheta`` to first order); its two components on an
+  orthonormal basis of the plane normal to ``u`` are two independent scalar measurements (the
+  component along ``u`` is zero: a rotation about a vector does not move it);
+- gravity noise per component ``(sigma_a^2 + (k_v V)^2) / |f|^2 + k^2 max(|z|^2 -
+  tr(P_perp P P_perp), 0)``: ``k_v V`` (``V`` the calibrated airspeed of the pitot) stands for
+  the flight path's acceleration, which no sensor here measures (section 7 of docs/sensors.md);
+  the robust last term de-weights residuals beyond what the covariance explains (manoeuvre
+  accelerations rather than attitude error) and leaves a large error with a large ``P`` at full
+  gain; skipped when ``||f| - g0| > gate``;
+- field noise ``sigma_m^2`` (rad^2 per component); in ``heading`` mode instead the angle of the
+  horizontal part of ``C m`` against the declination, ``H = [e3^T C, 0]`` (a rotation about NED
+  down only: the magnetometer never tilts the estimate);
+- each scalar measurement is processed in turn (uncorrelated noise): gravity from the predicted
+  state, then the field; after a tilt correction above 1e-3 rad the error is first folded into
+  ``q`` and ``b`` so that the field is linearised about the corrected attitude (sequential
+  processing with relinearisation); finally the error is folded in and reset to zero. Every fold
+  carries P into the corrected body frame (``_fold``: the covariance reset).
+
+Observability: gravity and the field leave no rotation unobserved, but in forward flight, where
+gravity's direction is de-weighted, the rotation about the field direction is held by the gyro
+and its bias estimate alone (docs/sensors.md section 7).
 
 No Euler angle appears anywhere, so pitch = +-90 deg (nose-up hover) is an ordinary attitude.
 """
@@ -39,11 +49,10 @@ from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.atmosphere import G0
 from tvc_gym.physics.frames import (
     dcm_body_to_ned_scalar,
-    normalize_quaternion_scalar,
     quaternion_from_dcm_scalar,
     quaternion_multiply_scalar,
 )
-from tvc_gym.physics.sensors_params import O_ACCEL, O_GYRO, O_MAG
+from tvc_gym.physics.sensors_params import O_ACCEL, O_CAS, O_GYRO, O_MAG
 
 __all__ = [
     "E_B",
@@ -72,8 +81,10 @@ def _rotation_quaternion(x, y, z):
     """
     angle2 = x * x + y * y + z * z
     if angle2 < 1e-6:
-        k = 0.5 - angle2 / 48.0
-        return normalize_quaternion_scalar(1.0 - angle2 / 8.0, k * x, k * y, k * z)
+        w, k = 1.0 - angle2 * 0.125, 0.5 - angle2 * (1.0 / 48.0)
+        unit = 1.0 / math.sqrt(w * w + k * k * angle2)
+        k *= unit
+        return w * unit, k * x, k * y, k * z
     angle = math.sqrt(angle2)
     k = math.sin(0.5 * angle) / angle
     return math.cos(0.5 * angle), k * x, k * y, k * z
@@ -85,8 +96,8 @@ def _compose(est, i, d0, d1, d2, d3):
     a0, a1, a2, a3 = quaternion_multiply_scalar(
         est[i, E_Q], est[i, E_Q + 1], est[i, E_Q + 2], est[i, E_Q + 3], d0, d1, d2, d3
     )
-    q = normalize_quaternion_scalar(a0, a1, a2, a3)
-    est[i, E_Q], est[i, E_Q + 1], est[i, E_Q + 2], est[i, E_Q + 3] = q
+    k = 1.0 / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3)  # one division, not four
+    est[i, E_Q], est[i, E_Q + 1], est[i, E_Q + 2], est[i, E_Q + 3] = a0 * k, a1 * k, a2 * k, a3 * k
 
 
 @jit
@@ -98,21 +109,25 @@ def _dcm(est, i):
 def _fold(est, cov, work, vec, i):
     """Apply the error state (``q <- q (x) exp(dtheta)``, ``b += db``), then zero it.
 
-    After a correction above 1e-3 rad the attitude rows of P are carried into the corrected body
-    frame, ``P_tt <- R^T P_tt R``, ``P_tb <- R^T P_tb`` with ``R = C(exp(dtheta))``. For the
-    1e-5..1e-4 rad corrections of normal operation R is the identity to that order (MC section
-    6.2.2 drops it), but after a large first correction of tilt it keeps the still unobserved
-    heading axis on the measured vertical, where it belongs.
+    The attitude rows of P are carried into the corrected body frame, ``P_tt <- R^T P_tt R``,
+    ``P_tb <- R^T P_tb`` with ``R = C(exp(dtheta))`` (the covariance reset). For the 1e-5..1e-4
+    rad corrections of normal operation R is the identity to that order, and MC section 6.2.2
+    drops it; here it is always applied, because P can be far from isotropic: after a large
+    first correction of tilt it keeps the still unobserved heading axis on the measured vertical,
+    and when one axis is much less certain than the others (the rotation about the field
+    direction, which only gravity observes, in manoeuvres) even small unrotated corrections leak
+    the other axes' information into it (measured without the accelerometer: magnetometer noise
+    alone moved the estimate 0.9 deg about the field in 1 s; with the reset, 0.001 deg).
     """
     x, y, z = vec[i, 0, 0], vec[i, 0, 1], vec[i, 0, 2]
-    d0, d1, d2, d3 = _rotation_quaternion(x, y, z)
-    _compose(est, i, d0, d1, d2, d3)
     for j in range(3):
         est[i, E_B + j] += vec[i, 0, 3 + j]
     for j in range(6):
         vec[i, 0, j] = 0.0
-    if x * x + y * y + z * z < 1e-6:
+    if x == 0.0 and y == 0.0 and z == 0.0:  # nothing fused: exp(0) = 1, R = I
         return
+    d0, d1, d2, d3 = _rotation_quaternion(x, y, z)
+    _compose(est, i, d0, d1, d2, d3)
     c = dcm_body_to_ned_scalar(d0, d1, d2, d3)  # R, row-major
     for a in range(3):  # work[i, 0] = R^T P_tt, work[i, 1] = R^T P_tb
         for b in range(3):
@@ -124,15 +139,12 @@ def _fold(est, cov, work, vec, i):
             )
     for a in range(3):
         for b in range(3):
-            t = work[i, 0, a, 0] * c[b] + work[i, 0, a, 1] * c[3 + b] + work[i, 0, a, 2] * c[6 + b]
-            cov[i, a, b] = t
             cov[i, a, 3 + b] = work[i, 1, a, b]
             cov[i, 3 + b, a] = work[i, 1, a, b]
-    for a in range(3):
-        for b in range(a + 1, 3):
-            mean = 0.5 * (cov[i, a, b] + cov[i, b, a])
-            cov[i, a, b] = mean
-            cov[i, b, a] = mean
+        for b in range(a, 3):  # R^T P_tt R is symmetric: its upper triangle, mirrored
+            t = work[i, 0, a, 0] * c[b] + work[i, 0, a, 1] * c[3 + b] + work[i, 0, a, 2] * c[6 + b]
+            cov[i, a, b] = t
+            cov[i, b, a] = t
 
 
 @jit
@@ -206,22 +218,24 @@ def propagate(est, cov, work, i, raw, dt, gyro_var, bias_var):
             work[i, 1, a, b] = sb - dt * cov[i, 3 + a, 3 + b]
     for a in range(3):
         for b in range(3):
-            t = work[i, 0, a, 0] * c[b] + work[i, 0, a, 1] * c[3 + b] + work[i, 0, a, 2] * c[6 + b]
-            cov[i, a, b] = t - dt * work[i, 1, a, b]
             cov[i, a, 3 + b] = work[i, 1, a, b]
             cov[i, 3 + b, a] = work[i, 1, a, b]
-    for a in range(3):
-        for b in range(a + 1, 3):  # keep A exactly symmetric
-            mean = 0.5 * (cov[i, a, b] + cov[i, b, a])
-            cov[i, a, b] = mean
-            cov[i, b, a] = mean
+        for b in range(a, 3):  # A' is symmetric: its upper triangle, mirrored
+            t = work[i, 0, a, 0] * c[b] + work[i, 0, a, 1] * c[3 + b] + work[i, 0, a, 2] * c[6 + b]
+            t -= dt * work[i, 1, a, b]
+            cov[i, a, b] = t
+            cov[i, b, a] = t
         cov[i, a, a] += gyro_var * dt
         cov[i, 3 + a, 3 + a] += bias_var * dt
 
 
 @jit
 def _scalar_update(cov, vec, i, h0, h1, h2, residual, variance):
-    """Fold one scalar measurement ``residual = h . dtheta + noise`` into ``dx`` and ``P``."""
+    """Fold one scalar measurement ``residual = h . dtheta + noise`` into ``dx`` and ``P``.
+
+    ``P <- P - (P h^T)(P h^T)^T / s`` is computed on the upper triangle and mirrored (P stays
+    exactly symmetric; 21 products instead of 36).
+    """
     for a in range(6):  # vec[i, 1] = P h^T
         vec[i, 1, a] = cov[i, a, 0] * h0 + cov[i, a, 1] * h1 + cov[i, a, 2] * h2
     inverse = 1.0 / (h0 * vec[i, 1, 0] + h1 * vec[i, 1, 1] + h2 * vec[i, 1, 2] + variance)
@@ -229,13 +243,80 @@ def _scalar_update(cov, vec, i, h0, h1, h2, residual, variance):
     for a in range(6):
         vec[i, 0, a] += vec[i, 1, a] * gain
         scaled = vec[i, 1, a] * inverse
-        for b in range(6):
-            cov[i, a, b] -= scaled * vec[i, 1, b]
+        for b in range(a, 6):
+            value = cov[i, a, b] - scaled * vec[i, 1, b]
+            cov[i, a, b] = value
+            cov[i, b, a] = value
+
+
+@jit
+def _direction_update(cov, vec, i, mx, my, mz, ux, uy, uz, variance, robust_gain):
+    """Fuse a measured unit vector ``m`` against its prediction ``u`` (both in body axes).
+
+    The residual is the rotation vector ``z`` that turns ``m`` onto ``u`` (exact at any angle),
+    ``z = P_perp dtheta + v`` to first order with ``P_perp = I - u u^T``. Its components on an
+    orthonormal basis ``(e1, e2)`` of the plane normal to ``u`` are two independent scalar
+    measurements ``e_k . dtheta`` (the component along ``u`` is zero by construction: a rotation
+    about ``u`` does not move it), each with noise
+    ``variance + k^2 max(|z|^2 - tr(P_perp P P_perp), 0)`` (module docstring).
+    """
+    sx_, sy_, sz_ = my * uz - mz * uy, mz * ux - mx * uz, mx * uy - my * ux
+    sine2 = sx_ * sx_ + sy_ * sy_ + sz_ * sz_
+    cosine = mx * ux + my * uy + mz * uz
+    if sine2 < 1e-2 and cosine > 0.0:
+        # angle / sin(angle) = 1 + s^2/6 + 3 s^4/40 + 5 s^6/112 + ...: below s = 0.1 the first
+        # omitted term is 35 s^8 / 1152 < 3.1e-10 (relative), far below any sensor noise.
+        scale = 1.0 + sine2 * (1.0 / 6.0 + sine2 * (3.0 / 40.0 + sine2 * (5.0 / 112.0)))
+    else:
+        sine = math.sqrt(sine2)
+        scale = math.atan2(sine, cosine) / sine if sine > 1e-12 else 1.0
+    if robust_gain > 0.0:
+        # Robust weighting: only the part of the residual beyond what the attitude uncertainty
+        # explains is penalised, so a large error with a large P converges at once.
+        spread = cov[i, 0, 0] + cov[i, 1, 1] + cov[i, 2, 2]
+        for a in range(3):
+            u_a = ux if a == 0 else (uy if a == 1 else uz)
+            spread -= u_a * (cov[i, a, 0] * ux + cov[i, a, 1] * uy + cov[i, a, 2] * uz)
+        variance += robust_gain * robust_gain * max(scale * scale * sine2 - spread, 0.0)
+    # e1 = u x (the body axis least aligned with u), normalised; e2 = u x e1.
+    if abs(ux) <= abs(uy) and abs(ux) <= abs(uz):
+        ax, ay, az = 0.0, uz, -uy
+    elif abs(uy) <= abs(uz):
+        ax, ay, az = -uz, 0.0, ux
+    else:
+        ax, ay, az = uy, -ux, 0.0
+    k = 1.0 / math.sqrt(ax * ax + ay * ay + az * az)
+    ax, ay, az = ax * k, ay * k, az * k
+    bx, by, bz = uy * az - uz * ay, uz * ax - ux * az, ux * ay - uy * ax
+    zx, zy, zz = scale * sx_, scale * sy_, scale * sz_
+    _scalar_update(cov, vec, i, ax, ay, az, ax * zx + ay * zy + az * zz, variance)
+    _scalar_update(cov, vec, i, bx, by, bz, bx * zx + by * zy + bz * zz, variance)
+
+
+@jit
+def _heading_update(p, cov, vec, i, c, bx, by, bz):
+    """Fuse the magnetic heading of the field sample ``b`` (heading mode, module docstring)."""
+    mn = c[0] * bx + c[1] * by + c[2] * bz
+    me = c[3] * bx + c[4] * by + c[5] * bz
+    md = c[6] * bx + c[7] * by + c[8] * bz
+    horizontal2 = mn * mn + me * me
+    fraction = p["mag_min_horizontal_fraction"]
+    if not horizontal2 > fraction * fraction * (horizontal2 + md * md):
+        return
+    residual = p["declination_rad"] - math.atan2(me, mn)
+    if residual > math.pi:  # wrap to (-pi, pi]
+        residual -= 2.0 * math.pi
+    elif residual <= -math.pi:
+        residual += 2.0 * math.pi
+    _scalar_update(cov, vec, i, c[6], c[7], c[8], residual, p["heading_var"])
 
 
 @jit
 def update_vehicle(p, est, cov, work, vec, i, raw, use_accel, use_mag, dt):
-    """Propagate vehicle ``i``, then fuse its gravity direction and magnetic heading if given.
+    """Propagate vehicle ``i``, then fuse its gravity direction and magnetic field if given.
+
+    The gravity noise grows with the pitot's calibrated airspeed (``raw[i, O_CAS]``; 0 in data
+    without one) and the field is fused as a direction or a heading (``p["mag_vector"]``).
 
     Args:
         p: the estimator's parameter record.
@@ -245,7 +326,7 @@ def update_vehicle(p, est, cov, work, vec, i, raw, use_accel, use_mag, dt):
         vec: (N, 2, 6) scratch; row 0 is the error state.
         i: vehicle index.
         raw: (N, NOUT) sensor samples (``SensorReadings.raw`` layout): gyro [rad/s],
-            accelerometer [m/s^2], magnetometer [any unit].
+            accelerometer [m/s^2], magnetometer [any unit], calibrated airspeed [m/s].
         use_accel: fuse this step's accelerometer sample.
         use_mag: fuse this step's magnetometer sample.
         dt: the step [s].
@@ -253,63 +334,38 @@ def update_vehicle(p, est, cov, work, vec, i, raw, use_accel, use_mag, dt):
     propagate(est, cov, work, i, raw, dt, p["gyro_var"], p["bias_var"])
     for a in range(6):
         vec[i, 0, a] = 0.0
+    c = _dcm(est, i)
     ax, ay, az = raw[i, O_ACCEL], raw[i, O_ACCEL + 1], raw[i, O_ACCEL + 2]
     norm = math.sqrt(ax * ax + ay * ay + az * az)
-    gravity = use_accel and norm > 0.0 and abs(norm - G0) <= p["accel_gate_m_s2"]
-    c = _dcm(est, i)
-    ux, uy, uz = -c[6], -c[7], -c[8]  # predicted "up" in body axes: C^T (0, 0, -1)
-    sx_ = sy_ = sz_ = scale = variance = 0.0
-    if gravity:
-        mx, my, mz = ax / norm, ay / norm, az / norm  # measured up
-        # Measured tilt error: the rotation vector turning the measured up onto the predicted
-        # one, z = angle (u x u_hat) / |u x u_hat| = P_perp dtheta (exact for any angle; to
-        # first order u x u_hat = (I - u_hat u_hat^T) dtheta).
-        sx_, sy_, sz_ = my * uz - mz * uy, mz * ux - mx * uz, mx * uy - my * ux
-        sine = math.sqrt(sx_ * sx_ + sy_ * sy_ + sz_ * sz_)
-        angle = math.atan2(sine, mx * ux + my * uy + mz * uz)
-        scale = angle / sine if sine > 1e-12 else 1.0
-        # Robust weighting: the specific force of a manoeuvring vehicle is not gravity, and a
-        # residual far beyond the noise is more likely acceleration than attitude error. Only
-        # the part of it beyond what the attitude uncertainty explains (the trace of
-        # P_perp P P_perp) is penalised, so a large error with a large P converges at once.
-        spread = cov[i, 0, 0] + cov[i, 1, 1] + cov[i, 2, 2]
-        for a in range(3):
-            spread -= c[6 + a] * (cov[i, a, 0] * c[6] + cov[i, a, 1] * c[7] + cov[i, a, 2] * c[8])
-        excess = max(angle * angle - spread, 0.0)
-        robust = p["accel_residual_gain"]
-        variance = p["accel_var"] / (norm * norm) + robust * robust * excess
-    for a in range(4):  # three gravity components, then the heading
-        if a < 3:
-            if not gravity:
-                continue
-            u_a = ux if a == 0 else (uy if a == 1 else uz)  # row a of I - u_hat u_hat^T
-            h0 = (1.0 if a == 0 else 0.0) - u_a * ux
-            h1 = (1.0 if a == 1 else 0.0) - u_a * uy
-            h2 = (1.0 if a == 2 else 0.0) - u_a * uz
-            residual = scale * (sx_ if a == 0 else (sy_ if a == 1 else sz_))
+    if use_accel and norm > 0.0 and abs(norm - G0) <= p["accel_gate_m_s2"]:
+        # In flight the specific force is gravity plus the flight path's acceleration, which no
+        # sensor here measures (the pitot sees only the axial airspeed): noise grows with speed.
+        airspeed_noise = p["accel_airspeed_gain_per_s"] * raw[i, O_CAS]
+        noise = p["accel_var"] + airspeed_noise * airspeed_noise
+        inverse = 1.0 / norm
+        _direction_update(
+            cov, vec, i, ax * inverse, ay * inverse, az * inverse, -c[6], -c[7], -c[8],
+            noise * inverse * inverse, p["accel_residual_gain"],
+        )  # fmt: skip
+    if use_mag:
+        if vec[i, 0, 0] ** 2 + vec[i, 0, 1] ** 2 + vec[i, 0, 2] ** 2 > 1e-6:
+            # Fold a large tilt correction in before the magnetometer is linearised: a field
+            # measured through a wrong tilt is off by up to tan(inclination) x tilt.
+            _fold(est, cov, work, vec, i)
+            c = _dcm(est, i)
+        bx, by, bz = raw[i, O_MAG], raw[i, O_MAG + 1], raw[i, O_MAG + 2]
+        if p["mag_vector"] == 0:
+            _heading_update(p, cov, vec, i, c, bx, by, bz)
         else:
-            if not use_mag:
-                continue
-            dx2 = vec[i, 0, 0] ** 2 + vec[i, 0, 1] ** 2 + vec[i, 0, 2] ** 2
-            if dx2 > 1e-6:
-                # Fold a large tilt correction in before the heading is linearised: a heading
-                # measured through a wrong tilt is off by up to tan(inclination) x tilt.
-                _fold(est, cov, work, vec, i)
-                c = _dcm(est, i)
-            bx, by, bz = raw[i, O_MAG], raw[i, O_MAG + 1], raw[i, O_MAG + 2]
-            mn = c[0] * bx + c[1] * by + c[2] * bz
-            me = c[3] * bx + c[4] * by + c[5] * bz
-            md = c[6] * bx + c[7] * by + c[8] * bz
-            horizontal2 = mn * mn + me * me
-            fraction = p["mag_min_horizontal_fraction"]
-            if not horizontal2 > fraction * fraction * (horizontal2 + md * md):
-                continue
-            residual = p["declination_rad"] - math.atan2(me, mn)
-            if residual > math.pi:  # wrap to (-pi, pi]
-                residual -= 2.0 * math.pi
-            elif residual <= -math.pi:
-                residual += 2.0 * math.pi
-            h0, h1, h2 = c[6], c[7], c[8]
-            variance = p["heading_var"]
-        _scalar_update(cov, vec, i, h0, h1, h2, residual, variance)
+            b_norm = math.sqrt(bx * bx + by * by + bz * bz)
+            if b_norm > 0.0:
+                rn, re, rd = p["mag_reference"][0], p["mag_reference"][1], p["mag_reference"][2]
+                inverse = 1.0 / b_norm
+                _direction_update(
+                    cov, vec, i, bx * inverse, by * inverse, bz * inverse,
+                    c[0] * rn + c[3] * re + c[6] * rd,
+                    c[1] * rn + c[4] * re + c[7] * rd,
+                    c[2] * rn + c[5] * re + c[8] * rd,
+                    p["mag_var"], 0.0,
+                )  # fmt: skip
     _fold(est, cov, work, vec, i)

@@ -57,6 +57,7 @@ from tvc_gym.physics.sensors_params import (
     D_GM,
     D_MATRIX,
     D_PITOT_BIAS,
+    D_RW,
     D_TURN_ON,
     GYRO,
     MAG,
@@ -349,6 +350,20 @@ class SensorSuite:
         self._streams[rows] = streams
         _reset_rows(self.params, self._dyn, self._clock, self._lines, self._streams, rows)
         self._dyn_at_reset[rows] = self._dyn[rows]
+
+    def gyro_bias_rad_s(self, indices=None) -> np.ndarray:
+        """(k, 3) the gyros' current total bias [rad/s] (turn-on + Gauss-Markov + random walk).
+
+        What a ground alignment at rest estimates; the env's AHRS starts from it (docs/envs.md).
+        """
+        rows = vehicle_rows(indices, self.num_vehicles)
+        dyn = self._dyn[rows]
+        g = 3 * GYRO
+        return (
+            dyn[:, D_TURN_ON + g : D_TURN_ON + g + 3]
+            + dyn[:, D_GM + g : D_GM + g + 3]
+            + dyn[:, D_RW + g : D_RW + g + 3]
+        )
 
     def _check_ready(self) -> None:
         if not self._ready:
