@@ -6,7 +6,12 @@ env:
   config: null
   num_envs: 32
   overrides:
-    randomization: train
+    randomization: eval
+    reward:
+      airspeed: 0.0
+      altitude: 0.2
+      altitude_scale_m: 20.0
+      effort: 0.2
 normalize:
   observations: true
   rewards: true
@@ -23,23 +28,31 @@ hyperparameters:
   n_steps: 256
   batch_size: 2048
   n_epochs: 10
-  gamma: 0.99
-  gae_lambda: 0.95
+  gamma: 0.995
+  gae_lambda: 0.98
   clip_range: 0.2
   ent_coef: 0.0
   vf_coef: 0.5
   max_grad_norm: 0.5
   target_kl: null
 evaluation:
-  every_steps: 200000
-  episodes: 16
+  every_steps: 250000
+  episodes: 32
   seed: 100000
-  overrides: {}
+  overrides:
+    wind:
+      steady:
+        speed_m_s: 4.0
+        direction_from_deg: 0.0
+      turbulence:
+        model: dryden
+        intensity: moderate
+  best_by: failure_rate
   record_every: 0
   record_episodes: 1
 checkpoints:
   every_steps: 500000
-  keep: 2
+  keep: 1
   replay_buffer: true
 torch_threads: 1
 device: cpu

@@ -183,7 +183,7 @@ def observe_row(
     e = lay.F_EULER
     f[e], f[e + 1], f[e + 2] = euler_zyx_from_quaternion_scalar(mq0, mq1, mq2, mq3)
     f[lay.F_AIRSPEED] = m_airspeed
-    f[lay.F_AIRSPEED_ERR] = m_airspeed - row[tk.T_AIRSPEED]
+    f[lay.F_AIRSPEED_ERR] = m_airspeed - row[tk.T_AIRSPEED if source == 0 else tk.T_AIRSPEED_PITOT]
     f[lay.F_ALT_ERR] = m_altitude - row[tk.T_ALTITUDE]
     for k in range(3):
         f[lay.F_POS_ERR + k] = err[X_POSITION + k]

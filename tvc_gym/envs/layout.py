@@ -15,8 +15,9 @@ Field meanings (``source`` decides where the *measured* ones come from):
 - ``q_body_to_ned`` (4): measured attitude quaternion, scalar first.
 - ``euler_rad`` (3): measured ZYX roll, pitch, yaw (ill-defined at pitch +-90 deg: not for hover).
 - ``reference_rad`` (3): the reference offsets (roll, pitch, yaw) from the task's base attitude.
-- ``airspeed_m_s`` / ``airspeed_error_m_s`` (1): measured airspeed (true TAS, or pitot IAS) and its
-  difference from the operating point's.
+- ``airspeed_m_s`` / ``airspeed_error_m_s`` (1): measured airspeed (true TAS, or the pitot's CAS of
+  the axial airspeed) and its difference from the operating point's, in the same terms (the trim's
+  TAS, or the CAS of its axial airspeed: ``tasks.T_AIRSPEED_PITOT``).
 - ``altitude_error_m`` (1): measured altitude (true, or barometric) minus the target altitude.
 - ``position_error_ned_m`` / ``velocity_ned_m_s`` (3): true (GPS-like, noise-free) position minus
   target and ground velocity, NED.

@@ -26,7 +26,7 @@ TASK_DEFAULTS: dict[str, dict[str, Any]] = {
         "reward": {
             "alive": 1.0, "attitude": 0.5, "attitude_scale_deg": 20.0,
             "attitude_axis_weights": [1.0, 1.0, 1.0], "rate": 0.1, "rate_scale_deg_s": 60.0,
-            "airspeed": 0.1, "airspeed_scale_m_s": 5.0, "altitude": 0.0, "altitude_scale_m": 10.0,
+            "airspeed": 0.0, "airspeed_scale_m_s": 5.0, "altitude": 0.2, "altitude_scale_m": 20.0,
             "position": 0.0, "position_scale_m": 10.0, "velocity": 0.0, "velocity_scale_m_s": 5.0,
             "effort": 0.02, "smoothness": 0.05, "termination": 10.0,
         },

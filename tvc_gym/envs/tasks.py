@@ -35,6 +35,11 @@ import numpy as np
 
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import jit
+from tvc_gym.physics.atmosphere import (
+    atmosphere_scalar,
+    calibrated_airspeed_scalar,
+    impact_pressure_scalar,
+)
 from tvc_gym.physics.frames import quaternion_from_euler_zyx_scalar, quaternion_multiply_scalar
 from tvc_gym.physics.rng import next_uniform
 
@@ -62,7 +67,8 @@ T_ALTITUDE = 8  # target altitude [m]
 T_KICK_TIME = 9  # disturbance time [s] (inf: none)
 T_KICK_RATE = 10  # 3: body-rate kick [rad/s]
 T_OPERATING_POINT = 13  # index of the operating point
-NT = 14
+T_AIRSPEED_PITOT = 14  # the target as the pitot reads it: CAS of the axial airspeed [m/s]
+NT = 15
 
 # Sampling settings vector (built by ``sampling_settings``).
 S_KIND_CDF = 0  # 5 cumulative kind weights
@@ -248,6 +254,12 @@ def sample_episode(
         row[T_ALTITUDE] = -x[sx.POS_D]
         u, v, w = x[sx.VEL_U], x[sx.VEL_V], x[sx.VEL_W]
         row[T_AIRSPEED] = math.sqrt(u * u + v * v + w * w)
+        # The pitot senses the axial component (sensors_models.pitot_sample): at the trim's 57 deg
+        # angle of attack its CAS is about half the airspeed, so the measured sources' airspeed
+        # error is taken against this (still air, the start's altitude).
+        _, pressure, _, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
+        qc = impact_pressure_scalar(pressure, max(u, 0.0) / sound)
+        row[T_AIRSPEED_PITOT] = calibrated_airspeed_scalar(qc)
         row[T_OPERATING_POINT] = point
         a = settings[S_INIT_ATTITUDE]
         e0, e1, e2, e3 = _axis_angle_quaternion(

@@ -3,8 +3,9 @@
 - ``EvaluationCallback`` every ``every_steps`` env steps flies the current deterministic policy on
   fixed eval seeds with the benchmark runner (``tvc_gym.benchmark.runner.run_agent``, the same
   episodes each time), behind a frozen copy of the training ``VecNormalize`` statistics; it keeps
-  the best model (highest mean return) in ``best/`` and appends a row to ``metrics.csv``; with
-  ``record_every`` it also writes the evaluation episodes to a rerun file (issue 9).
+  the best model in ``best/`` (``best_by="failure_rate"``: the lowest failure rate, ties broken by
+  the higher mean return; ``"return"``: the highest mean return) and appends a row to
+  ``metrics.csv``; with ``record_every`` it also writes the evaluation episodes to a rerun file.
 - ``CheckpointCallback`` saves ``checkpoints/step_<n>/`` (model, normalization, replay buffer,
   ``state.json``) and keeps the latest ``keep``.
 - ``ProgressCallback`` draws a one-line progress bar on stderr (steps, steps/s, ETA, last eval).
@@ -32,6 +33,7 @@ __all__ = [
     "CheckpointCallback",
     "EvaluationCallback",
     "ProgressCallback",
+    "is_better",
     "save_model_dir",
 ]
 
@@ -54,6 +56,24 @@ def save_model_dir(directory: Path, model: Any, algorithm: str, env_id: str, **e
         "observation_shape": list(model.observation_space.shape), **extra,
     }  # fmt: skip
     (directory / "model.json").write_text(json.dumps(meta, indent=2) + "\n")
+
+
+def is_better(
+    failure_rate: float, mean_return: float, best_failure_rate: float, best_return: float,
+    best_by: str = "failure_rate",
+) -> bool:  # fmt: skip
+    """Whether an evaluation beats the best so far.
+
+    ``"failure_rate"``: a lower failure rate wins, an equal one (to 1e-9) needs a higher mean
+    return; ``"return"``: a higher mean return wins, whatever the failures. A best with an
+    infinite failure rate (none yet, or a run resumed from before ``best_by`` existed) is beaten
+    by any evaluation with a higher return or a finite failure rate.
+    """
+    if best_by == "return":
+        return mean_return > best_return
+    if failure_rate < best_failure_rate - 1e-9:
+        return True
+    return abs(failure_rate - best_failure_rate) <= 1e-9 and mean_return > best_return
 
 
 class _FrozenNormalizedPolicy:
@@ -87,15 +107,21 @@ class EvaluationCallback(BaseCallback):
         env_id: Recorded in ``best/model.json``.
         record_every: Write a rerun file every n-th evaluation (0: never).
         record_episodes: Episodes per rerun file.
-        best_return: Best mean return so far (resume).
+        best_return: Mean return of the best model so far (resume).
         evaluations: Evaluations done so far (resume).
+        start_wall_s: Wall-clock of earlier sessions (resume).
+        best_by: ``"failure_rate"`` (fewest failures, then return) or ``"return"``.
+        best_failure_rate: Failure rate of the best model so far (resume).
     """
 
     def __init__(
         self, eval_env: Any, run_dir: Path, every_steps: int, seed: int, algorithm: str,
         env_id: str, record_every: int = 0, record_episodes: int = 1,
         best_return: float = -np.inf, evaluations: int = 0, start_wall_s: float = 0.0,
+        best_by: str = "failure_rate", best_failure_rate: float = np.inf,
     ) -> None:  # fmt: skip
+        if best_by not in ("failure_rate", "return"):
+            raise ValueError(f"best_by must be 'failure_rate' or 'return', got {best_by!r}")
         super().__init__()
         self.eval_env = eval_env
         self.run_dir = Path(run_dir)
@@ -106,6 +132,8 @@ class EvaluationCallback(BaseCallback):
         self.record_every = int(record_every)
         self.record_episodes = int(record_episodes)
         self.best_return = float(best_return)
+        self.best_by = best_by
+        self.best_failure_rate = float(best_failure_rate)
         self.evaluations = int(evaluations)
         self.last: dict[str, float] = {}
         self._next = 0
@@ -141,11 +169,16 @@ class EvaluationCallback(BaseCallback):
                           scenario="eval", on_step=hook)  # fmt: skip
         metrics = episode_metrics(batch, MetricSettings())
         mean_return = float(np.mean(metrics["episode_return"]))
-        best = mean_return > self.best_return
+        failure_rate = float(np.mean(metrics["failed"]))
+        best = is_better(failure_rate, mean_return, self.best_failure_rate, self.best_return,
+                         self.best_by)  # fmt: skip
         if best:
             self.best_return = mean_return
-            save_model_dir(self.run_dir / "best", self.model, self.algorithm, self.env_id,
-                           eval_return_mean=mean_return)  # fmt: skip
+            self.best_failure_rate = failure_rate
+            save_model_dir(
+                self.run_dir / "best", self.model, self.algorithm, self.env_id,
+                eval_return_mean=mean_return, eval_failure_rate=failure_rate,
+            )  # fmt: skip
         if hook is not None:
             from tvc_gym.benchmark.recording import save_recordings
 
@@ -162,7 +195,7 @@ class EvaluationCallback(BaseCallback):
             "train_return_mean": _mean([e["r"] for e in buffer]),
             "train_length_mean": _mean([e["l"] for e in buffer]),
             "eval_return_mean": round(mean_return, 4),
-            "eval_failure_rate": round(float(np.mean(metrics["failed"])), 4),
+            "eval_failure_rate": round(failure_rate, 4),
             "eval_rms_attitude_error_deg": round(
                 float(np.mean(metrics["rms_attitude_error_deg"])), 4
             ),

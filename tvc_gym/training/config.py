@@ -116,7 +116,7 @@ ALGORITHMS: dict[str, type[_Frozen]] = {"ppo": PPOParams, "sac": SACParams, "td3
 
 
 class EvaluationSection(_Frozen):
-    """Periodic evaluation on fixed seeds (the best model by mean return is kept)."""
+    """Periodic evaluation on fixed seeds; the best model (``best_by``) is kept in ``best/``."""
 
     every_steps: Int = Field(default=50_000, ge=0, le=1_000_000_000, description="0: never")
     episodes: Int = Field(default=16, ge=1, le=1024)
@@ -124,6 +124,10 @@ class EvaluationSection(_Frozen):
     overrides: dict[str, Any] = Field(
         default_factory=dict,
         json_schema_extra={"allowed": "a mapping of env keys (deep-merged onto env.overrides)"},
+    )
+    best_by: Literal["failure_rate", "return"] = Field(
+        default="failure_rate",
+        description="failure_rate: fewest failures, ties by mean return; return: mean return",
     )
     record_every: Int = Field(
         default=0, ge=0, le=10000, description="write a rerun file every n-th evaluation (0: no)"

@@ -101,12 +101,14 @@ def _run(
         record_every=ev.record_every, record_episodes=ev.record_episodes,
         best_return=state.get("best_return", float("-inf")),
         evaluations=state.get("evaluations", 0), start_wall_s=state.get("wall_s", 0.0),
+        best_by=ev.best_by, best_failure_rate=state.get("best_failure_rate", float("inf")),
     )  # fmt: skip
     started = time.perf_counter()
 
     def counters() -> dict[str, Any]:
         return {
             "best_return": evaluation.best_return,
+            "best_failure_rate": evaluation.best_failure_rate,
             "evaluations": evaluation.evaluations,
             "wall_s": state.get("wall_s", 0.0) + time.perf_counter() - started,
         }
@@ -148,6 +150,7 @@ def _run(
         "wall_s_total": round(state.get("wall_s", 0.0) + wall, 1),
         "steps_per_s_this_session": round(done / max(wall, 1e-9), 1),
         "best_eval_return": evaluation.best_return,
+        "best_eval_failure_rate": evaluation.best_failure_rate,
         "last_evaluation": evaluation.last,
     }
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
