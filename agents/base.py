@@ -40,12 +40,8 @@ from tvc_gym.analysis.trim import TrimResult
 from tvc_gym.envs.actions import command_limits
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
 from tvc_gym.envs.starts import cached_vehicle, start_points
+from tvc_gym.envs.tasks import pitot_airspeed_m_s
 from tvc_gym.physics import state as sx
-from tvc_gym.physics.atmosphere import (
-    atmosphere_scalar,
-    calibrated_airspeed_scalar,
-    impact_pressure_scalar,
-)
 
 __all__ = [
     "ControlContext",
@@ -163,8 +159,11 @@ class ControlContext:
         return np.asarray(observation[:, self.layout[name]], dtype=np.float64)
 
     def airspeed(self, observation: np.ndarray, point: np.ndarray) -> np.ndarray:
-        """(N,) the airspeed reading [m/s]: ``airspeed_error_m_s`` plus the target airspeed."""
-        return self.field(observation, "airspeed_error_m_s")[:, 0] + self.airspeed_m_s[point]
+        """(N,) the airspeed reading [m/s]: ``airspeed_error_m_s`` plus the trim's reading.
+
+        The env takes the error against the target in the observation's own terms.
+        """
+        return self.field(observation, "airspeed_error_m_s")[:, 0] + self.trim_reading_m_s[point]
 
     # -- actions ------------------------------------------------------------------------------
 
@@ -224,9 +223,7 @@ def airspeed_reading(trim: TrimResult, source: str) -> float:
     """
     if source == "true":
         return float(trim.airspeed_m_s)
-    _, pressure, _, sound, _ = atmosphere_scalar(trim.altitude_m, False)
-    axial = max(float(trim.state[sx.VEL_U]), 0.0)
-    return float(calibrated_airspeed_scalar(impact_pressure_scalar(pressure, axial / sound)))
+    return float(pitot_airspeed_m_s(float(trim.altitude_m), float(trim.state[sx.VEL_U])))
 
 
 class Controller(abc.ABC):

@@ -181,7 +181,7 @@ class PIDController(Controller):
                 self.ref_f[fresh] = ctx.field(obs, "reference_rad")[fresh]
         if self.hover:
             speed = np.zeros(obs.shape[0])
-        else:  # the reset observation is noise-free and not the probe's: use the trim airspeed
+        else:  # the filter starts each episode at the trim airspeed
             speed = self.air_data.update(obs, point)
             speed[fresh] = ctx.airspeed_m_s[point[fresh]]
             self.air_data.speed_m_s[fresh] = speed[fresh]

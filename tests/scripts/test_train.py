@@ -58,6 +58,8 @@ def test_run_directory(run):
             assert (out / name / file).is_file()
     assert (out / "sb3" / "progress.csv").is_file()
     assert len(list((out / "recordings").glob("*.rrd"))) >= 1  # record_every: 2
+    assert info["tensorboard"] is True  # a dependency: SB3 writes event files under tb/
+    assert any(path.name.startswith("events.out.tfevents") for path in (out / "tb").rglob("*"))
 
 
 def test_resume_continues(run):

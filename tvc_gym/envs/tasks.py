@@ -212,6 +212,18 @@ def _axis_angle_quaternion(x, y, z):
 
 
 @jit
+def pitot_airspeed_m_s(altitude_m, axial_airspeed_m_s):
+    """Noise-free pitot reading [m/s]: the CAS of the axial air velocity, in still air.
+
+    ``sensors_models.pitot_sample`` without noise, bias and installation error, at a geopotential
+    altitude [m].
+    """
+    _, pressure, _, sound, _ = atmosphere_scalar(altitude_m, False)
+    qc = impact_pressure_scalar(pressure, max(axial_airspeed_m_s, 0.0) / sound)
+    return calibrated_airspeed_scalar(qc)
+
+
+@jit
 def sample_episode(
     rows, initial_states, reference_states, settings, starts, start_commands, state, commands,
     reference, task,
@@ -254,12 +266,9 @@ def sample_episode(
         row[T_ALTITUDE] = -x[sx.POS_D]
         u, v, w = x[sx.VEL_U], x[sx.VEL_V], x[sx.VEL_W]
         row[T_AIRSPEED] = math.sqrt(u * u + v * v + w * w)
-        # The pitot senses the axial component (sensors_models.pitot_sample): at the trim's 57 deg
-        # angle of attack its CAS is about half the airspeed, so the measured sources' airspeed
-        # error is taken against this (still air, the start's altitude).
-        _, pressure, _, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
-        qc = impact_pressure_scalar(pressure, max(u, 0.0) / sound)
-        row[T_AIRSPEED_PITOT] = calibrated_airspeed_scalar(qc)
+        # The pitot senses the axial component: at the trim's 57 deg angle of attack its CAS is
+        # about half the airspeed, so the measured sources' airspeed error is taken against it.
+        row[T_AIRSPEED_PITOT] = pitot_airspeed_m_s(-x[sx.POS_D], u)
         row[T_OPERATING_POINT] = point
         a = settings[S_INIT_ATTITUDE]
         e0, e1, e2, e3 = _axis_angle_quaternion(
