@@ -96,7 +96,7 @@ def report(runs: int = 3, quick: bool = False) -> None:
         print(f"  {ID + ' (' + source + ')':<34} {with_resets:>10,.0f} steps/s incl. resets"
               f" {step_only:>10,.0f} step only")  # fmt: skip
     print("native vector env via gym.make_vec (same-step autoreset):")
-    for n, steps in ((64, 600), (1024, 60), (4096, 20)):
+    for n, steps in ((64, 1000), (1024, 150), (4096, 50)):
         steps = max(5, int(steps * scale))
         for source in ("estimated", "true"):
             envs = gym.make_vec(ID, num_envs=n, overrides={"observation": {"source": source}})

@@ -8,9 +8,6 @@ env:
   overrides:
     randomization: eval
     reward:
-      airspeed: 0.0
-      altitude: 0.2
-      altitude_scale_m: 20.0
       effort: 0.2
 normalize:
   observations: true
