@@ -34,7 +34,7 @@ from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
 from tvc_gym.physics.actuators import discretize_servos
-from tvc_gym.physics.estimator import AttitudeEstimator
+from tvc_gym.physics.estimator import NOUT_ESTIMATE, AttitudeEstimator
 from tvc_gym.physics.rng import next_uniform, seed_streams
 from tvc_gym.physics.sensors import SensorSuite
 from tvc_gym.physics.sensors_params import NOUT
@@ -145,7 +145,7 @@ class Engine:
         self._flight = np.zeros((n, NOUT_FLIGHT))
         self._imu_inputs = np.zeros((2, n, 3))  # specific force, angular acceleration
         self._raw = np.zeros((n, NOUT))
-        self._estimate = np.zeros((n, 16))
+        self._estimate = np.zeros((n, NOUT_ESTIMATE))
         self._reset_once = np.zeros(n, dtype=np.bool_)
         self._all_reset = False
         self._wind_warned = False

@@ -78,6 +78,10 @@ ESTIMATOR_PARAMS_DTYPE = np.dtype(
 )
 
 
+NOUT_ESTIMATE = 16
+"""Width of the update's output row: q (4), Euler (3), omega (3), gyro bias (3), std (3)."""
+
+
 class EstimatorOutput(NamedTuple):
     """The estimate after one update, arrays of N rows (float64, fresh copies).
 
@@ -323,7 +327,7 @@ class AttitudeEstimator:
             and raw.flags.c_contiguous
         ):
             raw = _assemble(readings, n)
-        out = np.empty((n, 16))
+        out = np.empty((n, NOUT_ESTIMATE))
         self._kernel(
             self._params, self._est, self._cov, self._work, self._vec, self._ready, raw,
             float(dt_s), out,
