@@ -36,6 +36,16 @@ BAR_KEYS = (
 AXIS_NAMES = ("roll", "pitch", "yaw")
 
 
+def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:
+    """Lay out, write (creating the folder) and close ``fig``; returns the path written."""
+    fig.tight_layout()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=dpi)
+    plt.close(fig)
+    return out
+
+
 def plot_step_responses(
     batches: Mapping[str, EpisodeBatch], path: str | Path, episodes: int = 4
 ) -> Path:
@@ -73,12 +83,7 @@ def plot_step_responses(
     for ax in grid[-1]:
         ax.set_xlabel("time [s]")
     fig.suptitle(f"{first.scenario}: achieved attitude offset r + e vs reference", fontsize=10)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def plot_metric_bars(
@@ -104,12 +109,7 @@ def plot_metric_bars(
         ax.set_xticks(x, names, rotation=30, fontsize=8)
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"{scenario}: mean and {100 * confidence:.0f}% bootstrap interval", fontsize=10)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def _ci(row: Mapping[str, Any], key: str, side: int) -> float:

@@ -24,6 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from tvc_gym.benchmark.plots import save_figure  # noqa: E402
+
 __all__ = ["PANELS", "load_curve", "main", "plot_curves"]
 
 PANELS = (
@@ -69,12 +71,7 @@ def plot_curves(
     axes[0].legend(fontsize=8, title="run (wall-clock)", title_fontsize=8)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
