@@ -148,7 +148,6 @@ class Engine:
         self._estimate = np.zeros((n, NOUT_ESTIMATE))
         self._reset_once = np.zeros(n, dtype=np.bool_)
         self._all_reset = False
-        self._wind_warned = False
         self._ws = None
         self._ws_owned = ()
         self._bind_workspace()
@@ -339,8 +338,8 @@ class Engine:
         if result != OK:
             if result >= 0:
                 self._bad_action(actions, result)
-            if not self._wind_warned:
-                self._wind_warned = True
+            if not self.wind._warned:  # the field's own warn-once flag (WindField.advance)
+                self.wind._warned = True
                 coarse_step_warning("WindField.advance", self.control_dt_s)
         self.sim.time_s += self.control_dt_s
 

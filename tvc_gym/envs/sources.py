@@ -12,8 +12,8 @@ runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_M
 At reset the sensors of the reset rows are powered on and take their first sample at the start
 state (t = 0), and the AHRS, aligned at the true start attitude as after a ground alignment, fuses
 it (with the gyros' true bias by default: ``observation.ahrs_alignment``): the reset observation is
-the first measurement (``step_kernel.reset_observation``); the other
-rows of a vector env are not advanced.
+the first measurement (``step_kernel.reset_observation``); the other rows of a vector env are not
+advanced.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class MeasurementSource:
         source: ``"true"``, ``"estimated"`` or ``"sensors"``.
         num: N.
         control_dt_s: control step [s].
-        sensors: sensor configuration (every vehicle, unless ``reset_rows`` gets per-row ones).
+        sensors: sensor configuration of every vehicle (``reset_rows`` scales its white noise).
         estimator: AHRS tuning.
         align_bias: a reset's ground alignment also gives the AHRS the gyros' true bias.
     """
@@ -48,8 +48,6 @@ class MeasurementSource:
     ) -> None:
         self.source = source
         self.align_bias = align_bias
-        self.control_dt_s = control_dt_s
-        self.config = sensors
         self.suite = None if source == "true" else SensorSuite(sensors, num, control_dt_s)
         self.estimator = AttitudeEstimator(estimator, num) if source == "estimated" else None
 

@@ -38,7 +38,7 @@ from tvc_gym.physics.estimator_mekf import (
     initialize_from_vectors,
     update_vehicle,
 )
-from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar
+from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, normalize_quaternion_scalar
 from tvc_gym.physics.sensors_params import (
     ACCEL,
     MAG,
@@ -146,18 +146,16 @@ def _reset_rows(p, est, cov, ready, rows, q, bias, given):
     for j in range(rows.shape[0]):
         i = rows[j]
         est[i, :] = 0.0
-        cov[i, :, :] = 0.0
         if given:
-            norm = math.sqrt(q[j, 0] ** 2 + q[j, 1] ** 2 + q[j, 2] ** 2 + q[j, 3] ** 2)
-            for k in range(4):
-                est[i, E_Q + k] = q[j, k] / norm
+            q0, q1, q2, q3 = normalize_quaternion_scalar(q[j, 0], q[j, 1], q[j, 2], q[j, 3])
+            est[i, E_Q], est[i, E_Q + 1], est[i, E_Q + 2], est[i, E_Q + 3] = q0, q1, q2, q3
             for k in range(3):
                 est[i, E_B + k] = bias[j, k]
-                cov[i, k, k] = p["initial_attitude_var"]
-                cov[i, 3 + k, 3 + k] = p["initial_bias_var"]
+            _initial_covariance(p, cov, i)
             ready[i] = 1
         else:
             est[i, E_Q] = 1.0
+            cov[i, :, :] = 0.0
             ready[i] = 0
     return -1
 

@@ -343,9 +343,9 @@ class SensorSuite:
         for j, i in enumerate(rows.tolist()):
             self._configs[i] = self.config if configs is None else configs[j]
             self._seeds[i] = int(seeds[j])
-        if configs is not None and self._line_length() > self._lines.shape[2]:
-            # grow; pad with the oldest sample (never read)
-            extra = np.repeat(self._lines[:, :, -1:], self._line_length() - self._lines.shape[2], 2)
+        length = self._line_length() if configs is not None else 0  # defaults: the initial size
+        if length > self._lines.shape[2]:  # grow; pad with the oldest sample (never read)
+            extra = np.repeat(self._lines[:, :, -1:], length - self._lines.shape[2], axis=2)
             self._lines = np.ascontiguousarray(np.concatenate([self._lines, extra], axis=2))
         self._streams[rows] = streams
         _reset_rows(self.params, self._dyn, self._clock, self._lines, self._streams, rows)
