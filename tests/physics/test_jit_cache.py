@@ -1,4 +1,4 @@
-"""The numba cache guard drops exactly the cache files of modules whose code or callees changed."""
+"""The numba cache guard drops the physics cache when any module's code or callees changed."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ def _cache_files(directory, module):
         (cache / f"{module}.kernel-10.py311.{suffix}").write_text("x")
 
 
-def test_only_dependent_caches_are_dropped(tmp_path):
+def test_any_change_drops_the_whole_cache(tmp_path):
     _write(tmp_path, "base", "X = 1\n")
     _write(tmp_path, "model", "from tvc_gym.physics.base import X\n")
     _write(tmp_path, "sim", "from tvc_gym.physics import model\n")
@@ -26,14 +26,16 @@ def test_only_dependent_caches_are_dropped(tmp_path):
         _cache_files(tmp_path, module)
     assert not invalidate_stale_cache(tmp_path)  # unchanged sources: cache kept
 
-    _write(tmp_path, "wind", "import math  # edited\n")
+    _write(tmp_path, "wind", "import math  # edited\n")  # no other module imports it
     assert invalidate_stale_cache(tmp_path)
-    left = {p.name.split(".", 1)[0] for p in (tmp_path / "__pycache__").glob("*.nb*")}
-    assert left == {"base", "model", "sim"}
+    assert not list((tmp_path / "__pycache__").glob("*.nb*"))  # all of it (_jit docstring)
+    assert not invalidate_stale_cache(tmp_path)  # the new stamp holds
 
-    _write(tmp_path, "base", "X = 2\n")  # a callee edit invalidates its transitive importers
-    assert invalidate_stale_cache(tmp_path)
-    assert not list((tmp_path / "__pycache__").glob("*.nb*"))
+    for module in ("base", "model", "sim", "wind"):
+        _cache_files(tmp_path, module)
+    _write(tmp_path, "wind", "import math  # edited\n")  # rewritten, same code: nothing to do
+    assert not invalidate_stale_cache(tmp_path)
+    assert len(list((tmp_path / "__pycache__").glob("*.nb*"))) == 8
 
 
 def test_digest_follows_transitive_imports(tmp_path):

@@ -148,6 +148,24 @@ def test_cone_limit_total_deflection(t, e, limit, order):
             assert (tl / t, el / e) == pytest.approx((k, k), rel=1e-12)  # scaled together
 
 
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5))
+def test_deflection_never_exceeds_the_plane_hypotenuse(t, e):
+    # limit_gimbal's trig-free exit rests on this: on the unit sphere the right triangle with
+    # legs t and e has a hypotenuse acos(cos t cos e) <= hypot(t, e) (equal only on an axis).
+    # (1e-150: squares of angles below ~1e-154 are subnormal and lose relative precision.)
+    assert gimbal_deflection(t, e) <= math.hypot(t, e) * (1.0 + 4e-16) + 1e-150
+
+
+def test_cone_limit_fast_exit_matches_the_exact_test_at_its_edge():
+    limit = math.radians(15)
+    for angle in np.linspace(0.0, 2.0 * math.pi, 73):
+        for radius in (limit * (1.0 - 1e-9), limit * (1.0 - 2e-9), limit * (1.0 - 1e-6)):
+            t, e = radius * math.cos(angle), radius * math.sin(angle)
+            assert gimbal_deflection(t, e) <= limit  # so the exact test keeps them too
+            assert limit_gimbal(t, e, GIMBAL_LIMIT_CONE, limit) == (t, e)
+
+
 def test_cone_limit_single_axis_and_diagonal():
     limit = math.radians(15)
     assert limit_gimbal(0.5, 0.0, GIMBAL_LIMIT_CONE, limit) == pytest.approx(

@@ -38,7 +38,7 @@ from tvc_gym.physics.estimator import NOUT_ESTIMATE, AttitudeEstimator
 from tvc_gym.physics.rng import next_uniform, seed_streams
 from tvc_gym.physics.sensors import SensorSuite
 from tvc_gym.physics.sensors_params import NOUT
-from tvc_gym.physics.simulator import NOUT_FLIGHT, Simulator
+from tvc_gym.physics.simulator import Simulator
 from tvc_gym.physics.wind import WindField, coarse_step_warning
 from tvc_gym.randomization import wind_config
 
@@ -119,7 +119,7 @@ class Engine:
         self._bounds = self.layout.high.astype(np.float64)
         self._settings = kn.settings_vector(
             self.control_dt_s, config.max_episode_steps, source,
-            weights_vector(config.reward), limits_vector(config.termination),
+            weights_vector(config.reward), limits_vector(config.termination), self.layout.columns,
         )  # fmt: skip
         self._sampling = tk.sampling_settings(config.task)
         self.rows = np.arange(n, dtype=np.int64)
@@ -142,7 +142,6 @@ class Engine:
             config.action.center == "trim", self.record_initial_state,
             self.record_initial_commands,
         )  # fmt: skip
-        self._flight = np.zeros((n, NOUT_FLIGHT))
         self._imu_inputs = np.zeros((2, n, 3))  # specific force, angular acceleration
         self._raw = np.zeros((n, NOUT))
         self._estimate = np.zeros((n, NOUT_ESTIMATE))
@@ -177,7 +176,6 @@ class Engine:
             "parallel": n >= PARALLEL_MIN_VEHICLES,
             "source": kn.SOURCE_CODES[self.config.observation.source],
             "has_wind": self.wind is not None,
-            "rows": self.rows,
             "mode": self._mode, "center": self._center, "low": self._low, "high": self._high,
             "roll_range": self._roll_range, "commands": self._commands, "clipped": self.clipped,
             "state": sim.state, "last_commands": sim._commands, "params": sim.params,
@@ -187,7 +185,6 @@ class Engine:
             "gravity": sim.gravity_m_s2, "dt": sim.dt_s, "substeps": sim.substeps,
             "rigid_substeps": sim.rigid_substeps, "integrator": sim._integrator_id,
             "scratch": sim._scratch, "trace": sim._trace, "diverged": sim.diverged,
-            "flight": self._flight,
             "wind_params": wind._params, "wind_gusts": wind._gusts, "wind_data": wind._data,
             "wind_rng": wind._rng, "wind_dt": wind.control_dt_s, "wind_flags": wind._flags,
             "sensor_params": suite.params, "sensor_dyn": suite._dyn,

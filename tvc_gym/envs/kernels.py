@@ -24,7 +24,7 @@ from tvc_gym.envs.rewards import NW, reward_terms
 from tvc_gym.envs.termination import NL, termination_code
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import jit, jit_parallel
-from tvc_gym.physics.aero import air_data
+from tvc_gym.physics.aero import air_data, airspeed_crossflow
 from tvc_gym.physics.frames import (
     euler_zyx_from_quaternion_scalar,
     normalize_quaternion_inplace,
@@ -44,7 +44,9 @@ SOURCE_CODES = {"true": 0, "estimated": 1, "sensors": 2}
 E_DT = 0
 E_MAX_STEPS = 1
 E_SOURCE = 2
-E_WEIGHTS = 3
+E_EULER_OBSERVED = 3  # 1.0 if an observation column reads euler_rad (else it is not computed)
+E_AIR_ANGLES_OBSERVED = 4  # likewise alpha_rad or beta_rad
+E_WEIGHTS = 5
 E_LIMITS = E_WEIGHTS + NW
 NE = E_LIMITS + NL
 
@@ -63,16 +65,23 @@ RECORD_SEEDS = ("id", "sensor_seed", "wind_seed")
 """Columns of the engine's (N, 3) int64 seed record: 63-bit ids and seeds from the words."""
 
 
-def settings_vector(dt_s: float, max_steps: int, source: str, weights, limits) -> np.ndarray:
+def settings_vector(
+    dt_s: float, max_steps: int, source: str, weights, limits, columns: np.ndarray
+) -> np.ndarray:
     """Pack the engine settings into the (NE,) vector ``observe_rows`` reads.
 
     ``weights`` come from ``rewards.weights_vector``, ``limits`` from
-    ``termination.limits_vector``.
+    ``termination.limits_vector``, ``columns`` (the feature column of each observation element)
+    from ``layout.ObservationLayout``: features no column reads and nothing else needs (the
+    Euler angles, alpha and beta) are not computed.
     """
     v = np.zeros(NE)
     v[E_DT] = dt_s
     v[E_MAX_STEPS] = max_steps
     v[E_SOURCE] = SOURCE_CODES[source]
+    observed = set(np.asarray(columns).tolist())
+    v[E_EULER_OBSERVED] = bool(observed & set(range(lay.F_EULER, lay.F_EULER + 3)))
+    v[E_AIR_ANGLES_OBSERVED] = bool(observed & {lay.F_ALPHA, lay.F_BETA})
     v[E_WEIGHTS:E_LIMITS] = weights
     v[E_LIMITS:] = limits
     return v
@@ -155,7 +164,11 @@ def observe_row(
     err = truth[i]
     err[X_ERROR], err[X_ERROR + 1], err[X_ERROR + 2] = _error(r0, r1, r2, r3, q0, q1, q2, q3)
     wn, we, wd = rotate_ned_to_body(q0, q1, q2, q3, wind[i, 0], wind[i, 1], wind[i, 2])
-    airspeed, _, _, alpha, beta = air_data(x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd)
+    u_air, v_air, w_air = x[sx.VEL_U] - wn, x[sx.VEL_V] - we, x[sx.VEL_W] - wd
+    if settings[E_AIR_ANGLES_OBSERVED] != 0.0:
+        airspeed, _, _, f[lay.F_ALPHA], f[lay.F_BETA] = air_data(u_air, v_air, w_air)
+    else:
+        airspeed, _ = airspeed_crossflow(u_air, v_air, w_air)
     altitude = -x[sx.POS_D]
     vn, ve, vd = rotate_body_to_ned(q0, q1, q2, q3, x[sx.VEL_U], x[sx.VEL_V], x[sx.VEL_W])
     err[X_VELOCITY], err[X_VELOCITY + 1], err[X_VELOCITY + 2] = vn, ve, vd
@@ -180,8 +193,9 @@ def observe_row(
     f[a], f[a + 1], f[a + 2] = _error(r0, r1, r2, r3, mq0, mq1, mq2, mq3)
     f[lay.F_OMEGA], f[lay.F_OMEGA + 1], f[lay.F_OMEGA + 2] = omega0, omega1, omega2
     f[lay.F_Q], f[lay.F_Q + 1], f[lay.F_Q + 2], f[lay.F_Q + 3] = mq0, mq1, mq2, mq3
-    e = lay.F_EULER
-    f[e], f[e + 1], f[e + 2] = euler_zyx_from_quaternion_scalar(mq0, mq1, mq2, mq3)
+    if settings[E_EULER_OBSERVED] != 0.0:
+        e = lay.F_EULER
+        f[e], f[e + 1], f[e + 2] = euler_zyx_from_quaternion_scalar(mq0, mq1, mq2, mq3)
     f[lay.F_AIRSPEED] = m_airspeed
     f[lay.F_AIRSPEED_ERR] = m_airspeed - row[tk.T_AIRSPEED if source == 0 else tk.T_AIRSPEED_PITOT]
     f[lay.F_ALT_ERR] = m_altitude - row[tk.T_ALTITUDE]
@@ -191,8 +205,6 @@ def observe_row(
         f[lay.F_GYRO + k] = m[lay.M_OMEGA + k]
         f[lay.F_ACCEL + k] = m[lay.M_ACCEL + k]
         f[lay.F_MAG + k] = m[lay.M_MAG + k]
-    f[lay.F_ALPHA] = alpha
-    f[lay.F_BETA] = beta
     width = actions.shape[1]
     for k in range(width):
         f[lay.F_PREV_ACTION + k] = actions[i, k] if mode == MODE_STEP else 0.0

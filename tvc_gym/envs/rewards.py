@@ -81,7 +81,13 @@ def _sq3(x, y, z):
 
 @jit
 def _cost(weight, q):
-    """Saturating cost ``-w (1 - exp(-q))`` (``-w * -expm1(-q)``, accurate for small q)."""
+    """Saturating cost ``-w (1 - exp(-q))`` (``-w * -expm1(-q)``, accurate for small q).
+
+    A zero weight gives 0 without evaluating the exponential (most tasks leave several terms
+    off; the sum is the same).
+    """
+    if weight == 0.0:
+        return 0.0
     return weight * math.expm1(-q)
 
 

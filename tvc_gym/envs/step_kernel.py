@@ -2,35 +2,35 @@
 
 ``engine_step(ws, actions)`` runs, on the arrays of one ``workspace`` handle, exactly what the
 standalone objects do one after the other (``map_actions``, ``WindField.advance``,
-``Simulator.step``, ``Simulator.outputs`` for the IMU inputs, ``SensorSuite.measure``,
-``AttitudeEstimator.update``, ``kernels.observe_rows``), calling the same kernels, so the env
-equals the composition of the standalone physics bit for bit (tested). Large batches call the
-threaded variant of every stage (``ws.parallel``), small ones the serial loops.
+``Simulator.step``, the IMU inputs of ``Simulator.outputs``, ``SensorSuite.measure``,
+``AttitudeEstimator.update``, ``kernels.observe_rows``), calling the same per-vehicle kernels, so
+the env equals the composition of the standalone physics bit for bit (tested).
 
-One call per step instead of seven saves the Python and argument-typing overhead that dominated
-small batches (``docs/architecture.md``, "The env step").
+After the action map, every stage runs vehicle by vehicle (``_vehicle``): one vehicle's wind,
+physics, sensors, AHRS and observation back to back while its arrays are in cache, in one loop
+over the batch: serial for small batches, threaded (``prange``) for large ones (``ws.parallel``).
+The vehicles are independent, so the order changes nothing; one loop instead of one per stage
+saves the threads' wake-ups and the second pass over ~5 kB per vehicle (docs/architecture.md,
+"The env step").
 """
 
 from __future__ import annotations
+
+import types
+
+import numba
+import numpy as np
 
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
 from tvc_gym.physics import sensors_params as sp
-from tvc_gym.physics._jit import jit
-from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.estimator import estimate_parallel, estimate_serial, estimate_vehicle
-from tvc_gym.physics.sensors import measure_parallel, measure_serial, measure_vehicle
-from tvc_gym.physics.simulator import (
-    O_ANGULAR_ACCEL,
-    O_LOAD,
-    _step_parallel,
-    _step_serial,
-    flight_output_row,
-    flight_outputs_parallel,
-    flight_outputs_serial,
-)
-from tvc_gym.physics.wind import advance_parallel, advance_serial
+from tvc_gym.physics._jit import jit, jit_no_refcount, jit_parallel_no_refcount
+from tvc_gym.physics.estimator import estimate_vehicle
+from tvc_gym.physics.model import advance_vehicle
+from tvc_gym.physics.sensors import measure_vehicle
+from tvc_gym.physics.simulator import imu_inputs_row
+from tvc_gym.physics.wind import wind_vehicle
 
 OK = -1
 """``engine_step``: every row advanced."""
@@ -38,91 +38,6 @@ WIND_GUARDED = -2
 """``engine_step``: advanced, and a turbulence filter is on its coarse-step guard (warn once)."""
 SOURCE_TRUE, SOURCE_ESTIMATED, SOURCE_SENSORS = (kn.SOURCE_CODES[s] for s in
                                                  ("true", "estimated", "sensors"))  # fmt: skip
-
-
-@jit
-def _physics(ws):
-    """Wind at the current state, then the simulator's control step (``Simulator.step``)."""
-    guarded = 0
-    if ws.has_wind:
-        if ws.parallel:
-            guarded = advance_parallel(
-                ws.state, ws.wind_params, ws.wind_gusts, ws.wind_data, ws.wind_rng, ws.wind_dt,
-                ws.wind_flags, ws.wind, ws.gust,
-            )  # fmt: skip
-        else:
-            guarded = advance_serial(
-                ws.state, ws.wind_params, ws.wind_gusts, ws.wind_data, ws.wind_rng, ws.wind_dt,
-                ws.wind_flags, ws.wind, ws.gust,
-            )  # fmt: skip
-    if ws.parallel:
-        _step_parallel(
-            ws.state, ws.commands, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.coeffs,
-            ws.delays, ws.buffers, ws.heads, ws.wind, ws.gust, ws.gravity, ws.dt, ws.substeps,
-            ws.rigid_substeps, ws.integrator, ws.scratch, ws.trace, ws.diverged,
-            ws.last_commands,
-        )  # fmt: skip
-    else:
-        _step_serial(
-            ws.state, ws.commands, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.coeffs,
-            ws.delays, ws.buffers, ws.heads, ws.wind, ws.gust, ws.gravity, ws.dt, ws.substeps,
-            ws.rigid_substeps, ws.integrator, ws.scratch, ws.trace, ws.diverged,
-            ws.last_commands,
-        )  # fmt: skip
-    return guarded
-
-
-@jit
-def _sense(ws):
-    """Sensors (and the AHRS) of every row after the physics step; fills ``ws.measured``."""
-    if ws.parallel:
-        flight_outputs_parallel(
-            ws.state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
-            ws.gravity, ws.scratch, ws.flight,
-        )  # fmt: skip
-    else:
-        flight_outputs_serial(
-            ws.state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
-            ws.gravity, ws.scratch, ws.flight,
-        )  # fmt: skip
-    # Structref fields are read once into locals: each read is a reference-count round trip.
-    n = ws.state.shape[0]
-    flight, force, angular_accel = ws.flight, ws.specific_force, ws.angular_accel
-    for i in range(n):
-        _imu_inputs_row(i, flight, force, angular_accel)
-    if ws.parallel:
-        measure_parallel(
-            ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines, ws.sensor_streams,
-            ws.state, force, angular_accel, ws.wind, ws.raw,
-        )  # fmt: skip
-    else:
-        measure_serial(
-            ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines, ws.sensor_streams,
-            ws.state, force, angular_accel, ws.wind, ws.raw,
-        )  # fmt: skip
-    estimated = ws.source == SOURCE_ESTIMATED
-    if estimated:
-        if ws.parallel:
-            estimate_parallel(
-                ws.est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready,
-                ws.raw, ws.control_dt, ws.estimate,
-            )  # fmt: skip
-        else:
-            estimate_serial(
-                ws.est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready,
-                ws.raw, ws.control_dt, ws.estimate,
-            )  # fmt: skip
-    m, raw, estimate = ws.measured, ws.raw, ws.estimate
-    for i in range(n):
-        _measured_row(i, estimated, raw, estimate, m)
-
-
-@jit
-def _imu_inputs_row(i, flight, force, angular_accel):
-    """Row i of ``FlightOutputs.specific_force_body_m_s2`` and ``.angular_accel_body_rad_s2``."""
-    for k in range(3):
-        force[i, k] = flight[i, O_LOAD + k] * G0
-        angular_accel[i, k] = flight[i, O_ANGULAR_ACCEL + k]
 
 
 @jit
@@ -142,20 +57,92 @@ def _measured_row(i, estimated, raw, estimate, m):
             m[i, lay.M_OMEGA + k] = estimate[i, 7 + k]
 
 
+def _vehicles(
+    has_wind, source, state, commands, params, alpha, mach, table, coeffs, delays, buffers,
+    heads, wind, gust, gravity, dt, substeps, rigid_substeps, integrator, scratch, trace,
+    diverged, wind_params, wind_gusts, wind_data, wind_rng, wind_dt, wind_flags, sensor_params,
+    sensor_dyn, sensor_clock, sensor_lines, sensor_streams, force, angular_accel, raw,
+    est_params, est_state, est_cov, est_work, est_vec, est_ready, control_dt, estimate,
+    measured, clipped, previous, reference, task, steps, settings, columns, bounds, features,
+    truth, obs, terms, reward, code, truncated,
+):  # fmt: skip
+    """Wind, physics, sensors, AHRS and observation of every vehicle (module docstring).
+
+    The arguments are the ``workspace`` fields of the same names (``_arguments``). Compiled
+    twice from this one source, without reference counting (``physics._jit``; nothing here
+    allocates): ``_vehicles_serial`` (``prange`` is ``range`` there) and ``_vehicles_parallel``.
+
+    Returns:
+        How many vehicles' turbulence filters are on their coarse-step guard.
+    """
+    sensing = source != SOURCE_TRUE
+    estimated = source == SOURCE_ESTIMATED
+    for k in numba.prange(state.shape[0]):
+        i = np.int64(k)  # prange counts in uint64: the same index type in both variants
+        if has_wind:  # WindField.advance at the current state
+            wind_vehicle(
+                state[i], wind_params[i], wind_gusts[i], wind_data[i], wind_rng, i, wind_dt,
+                wind_flags[i], wind[i], gust[i],
+            )  # fmt: skip
+        heads[i], diverged[i] = advance_vehicle(  # Simulator.step
+            state[i], commands[i], params[i], alpha, mach, table, coeffs[i], delays[i],
+            buffers[i], heads[i], wind[i], gust[i], gravity, dt, substeps, rigid_substeps,
+            integrator, scratch[i], trace[i],
+        )  # fmt: skip
+        if sensing:  # SensorSuite.measure, then AttitudeEstimator.update
+            imu_inputs_row(
+                i, state, params, alpha, mach, table, wind, gust, gravity, scratch, force,
+                angular_accel,
+            )  # fmt: skip
+            measure_vehicle(
+                i, sensor_params, sensor_dyn, sensor_clock, sensor_lines, sensor_streams, state,
+                force, angular_accel, wind, raw,
+            )  # fmt: skip
+            if estimated:
+                estimate_vehicle(
+                    i, est_params[0], est_state, est_cov, est_work, est_vec, est_ready, raw,
+                    control_dt, estimate, False,
+                )  # fmt: skip
+            _measured_row(i, estimated, raw, estimate, measured)
+        kn.observe_row(
+            i, kn.MODE_STEP, state, wind, measured, clipped, previous, reference, task, steps,
+            diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
+            truncated,
+        )  # fmt: skip
+    guarded = 0
+    if has_wind:
+        for i in range(state.shape[0]):
+            guarded += wind_flags[i, 1]
+    return guarded
+
+
+def _variant(name: str):
+    """A copy of ``_vehicles`` named ``name`` (numba caches each variant under its own name)."""
+    fn = types.FunctionType(_vehicles.__code__, _vehicles.__globals__, name)
+    fn.__qualname__ = name
+    fn.__doc__ = _vehicles.__doc__
+    return fn
+
+
+_vehicles_serial = jit_no_refcount(_variant("_vehicles_serial"))
+_vehicles_parallel = jit_parallel_no_refcount(_variant("_vehicles_parallel"))
+
+
 @jit
-def _observe(ws):
-    if ws.parallel:
-        kn.observe_all_parallel(
-            kn.MODE_STEP, ws.state, ws.wind, ws.measured, ws.clipped, ws.previous, ws.reference,
-            ws.task, ws.steps, ws.diverged, ws.settings, ws.columns, ws.bounds, ws.features,
-            ws.truth, ws.obs, ws.terms, ws.reward, ws.code, ws.truncated,
-        )  # fmt: skip
-    else:
-        kn.observe_rows(
-            ws.rows, kn.MODE_STEP, ws.state, ws.wind, ws.measured, ws.clipped, ws.previous,
-            ws.reference, ws.task, ws.steps, ws.diverged, ws.settings, ws.columns, ws.bounds,
-            ws.features, ws.truth, ws.obs, ws.terms, ws.reward, ws.code, ws.truncated,
-        )  # fmt: skip
+def _arguments(ws):
+    """``_vehicles``' arguments: the handle's fields, read once (each read is a refcount trip)."""
+    return (
+        ws.has_wind, ws.source, ws.state, ws.commands, ws.params, ws.alpha_grid, ws.mach_grid,
+        ws.table, ws.coeffs, ws.delays, ws.buffers, ws.heads, ws.wind, ws.gust, ws.gravity,
+        ws.dt, ws.substeps, ws.rigid_substeps, ws.integrator, ws.scratch, ws.trace,
+        ws.diverged, ws.wind_params, ws.wind_gusts, ws.wind_data, ws.wind_rng, ws.wind_dt,
+        ws.wind_flags, ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines,
+        ws.sensor_streams, ws.specific_force, ws.angular_accel, ws.raw, ws.est_params,
+        ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready, ws.control_dt,
+        ws.estimate, ws.measured, ws.clipped, ws.previous, ws.reference, ws.task, ws.steps,
+        ws.settings, ws.columns, ws.bounds, ws.features, ws.truth, ws.obs, ws.terms, ws.reward,
+        ws.code, ws.truncated,
+    )  # fmt: skip
 
 
 @jit
@@ -172,10 +159,11 @@ def engine_step(ws, actions):
     )  # fmt: skip
     if bad >= 0:
         return bad
-    guarded = _physics(ws)
-    if ws.source != SOURCE_TRUE:
-        _sense(ws)
-    _observe(ws)
+    ws.last_commands[:] = ws.commands  # Simulator.step's record of the held commands
+    if ws.parallel:
+        guarded = _vehicles_parallel(*_arguments(ws))
+    else:
+        guarded = _vehicles_serial(*_arguments(ws))
     return WIND_GUARDED if guarded > 0 else OK
 
 
@@ -190,16 +178,15 @@ def reset_observation(ws, rows):
     """
     if ws.source != SOURCE_TRUE:
         estimated = ws.source == SOURCE_ESTIMATED
-        state, flight, raw, estimate = ws.state, ws.flight, ws.raw, ws.estimate
+        state, raw, estimate = ws.state, ws.raw, ws.estimate
         force, angular_accel = ws.specific_force, ws.angular_accel
         est_params = ws.est_params[0]
         for j in range(rows.shape[0]):
             i = rows[j]
-            flight_output_row(
+            imu_inputs_row(
                 i, state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
-                ws.gravity, ws.scratch, flight,
+                ws.gravity, ws.scratch, force, angular_accel,
             )  # fmt: skip
-            _imu_inputs_row(i, flight, force, angular_accel)
             measure_vehicle(
                 i, ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines,
                 ws.sensor_streams, state, force, angular_accel, ws.wind, raw,
@@ -207,7 +194,7 @@ def reset_observation(ws, rows):
             if estimated:
                 estimate_vehicle(
                     i, est_params, ws.est_state, ws.est_cov, ws.est_work, ws.est_vec,
-                    ws.est_ready, raw, ws.control_dt, estimate,
+                    ws.est_ready, raw, ws.control_dt, estimate, False,
                 )  # fmt: skip
             _measured_row(i, estimated, raw, estimate, ws.measured)
     kn.observe_rows(

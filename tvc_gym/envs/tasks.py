@@ -56,7 +56,8 @@ R_UNIT = 3
 R_SMOOTH_A = 4
 R_SMOOTH_F = R_SMOOTH_A + SMOOTH_COMPONENTS
 R_SMOOTH_PHASE = R_SMOOTH_F + SMOOTH_COMPONENTS
-NR = R_SMOOTH_PHASE + SMOOTH_COMPONENTS
+R_SMOOTH_SIN_PHASE = R_SMOOTH_PHASE + SMOOTH_COMPONENTS  # sin(phase_k): spares a sine a step
+NR = R_SMOOTH_SIN_PHASE + SMOOTH_COMPONENTS
 REFERENCE_DRAWS = NR  # uniforms per axis
 
 # Task row layout (per vehicle).
@@ -147,6 +148,7 @@ def sample_reference_axis(states, i, settings, axis, row):
             max(SMOOTH_MIN_FREQUENCY_HZ, settings[S_SMOOTH_FMAX]),
         )
         row[R_SMOOTH_PHASE + k] = 2.0 * math.pi * next_uniform(states, i)
+        row[R_SMOOTH_SIN_PHASE + k] = math.sin(row[R_SMOOTH_PHASE + k])
     for k in range(SMOOTH_COMPONENTS):  # sum a_k = A / 2 (signed): |r| <= |A|
         row[R_SMOOTH_A + k] *= 0.5 * row[R_AMPLITUDE] / total
     if kind == K_HOLD:
@@ -183,7 +185,8 @@ def reference_value(row, t):
         for k in range(SMOOTH_COMPONENTS):
             phase = row[R_SMOOTH_PHASE + k]
             total += row[R_SMOOTH_A + k] * (
-                math.sin(2.0 * math.pi * row[R_SMOOTH_F + k] * t + phase) - math.sin(phase)
+                math.sin(2.0 * math.pi * row[R_SMOOTH_F + k] * t + phase)
+                - row[R_SMOOTH_SIN_PHASE + k]
             )
         return total
     return 0.0

@@ -164,7 +164,8 @@ class TvcVectorEnv(VectorEnv):
 
     def _step_infos(self) -> dict[str, np.ndarray]:
         engine = self.engine
-        out = {key: engine.terms[:, k].copy() for k, key in enumerate(REWARD_KEYS)}
+        terms = engine.terms.copy()  # one copy; each term a column of it
+        out = {key: terms[:, k] for k, key in enumerate(REWARD_KEYS)}
         out["state"] = engine.sim.state.copy()
         out["time_s"] = engine.time_s().astype(np.float64)
         out["termination_code"] = engine.code.copy()

@@ -27,13 +27,13 @@ from numba.experimental import structref
 
 FIELDS = (
     # control
-    "parallel", "source", "has_wind", "rows",
+    "parallel", "source", "has_wind",
     # action map (tvc_gym.envs.actions.map_actions)
     "mode", "center", "low", "high", "roll_range", "commands", "clipped",
     # simulator (tvc_gym.physics.simulator)
     "state", "last_commands", "params", "alpha_grid", "mach_grid", "table", "coeffs", "delays",
     "buffers", "heads", "wind", "gust", "gravity", "dt", "substeps", "rigid_substeps",
-    "integrator", "scratch", "trace", "diverged", "flight",
+    "integrator", "scratch", "trace", "diverged",
     # wind field (tvc_gym.physics.wind)
     "wind_params", "wind_gusts", "wind_data", "wind_rng", "wind_dt", "wind_flags",
     # sensors (tvc_gym.physics.sensors) and their inputs

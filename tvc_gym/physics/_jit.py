@@ -7,13 +7,23 @@
 - ``error_model="numpy"`` lets a division by zero give inf/NaN (caught by the simulator's
   divergence checks) instead of raising inside a kernel, and avoids the checks' cost.
 - ``fastmath`` stays off: results are bit-for-bit reproducible and NaN checks keep working.
+- Per-vehicle kernels run without reference counting (``_nrt=False``: ``jit_outlined`` and the
+  ``*_no_refcount`` drivers). They allocate nothing, and every array they see belongs to a caller
+  that outlives the call, so numba's atomic increments and decrements on every array view and
+  argument are pure cost: measured on the env step at N = 4096, 27 % of the serial time went to
+  them (and in threaded loops both threads hit the same counters). Such a kernel cannot
+  allocate or take a structref; numba says so at compile time ("NRT required but not enabled").
 - ``NUMBA_DISABLE_JIT=1`` turns every kernel into plain Python.
 
 numba keys each cached function on its own source file only, so a cached caller that inlined an
 edited callee would run stale code. ``invalidate_stale_cache`` (called on import of
 ``tvc_gym.physics``) hashes each physics module together with the physics modules it imports,
-transitively, and drops the cache files of exactly the modules whose hash changed (editing
-``wind.py`` leaves the compiled flight model alone).
+transitively, and when any hash changed drops the whole physics cache. Dropping only the changed
+modules' files (as this did before) can leave libraries compiled in different processes from
+different versions of one outlined kernel side by side, and numba links them by symbol name: the
+likely cause of a segmentation fault seen here after an edit-and-revert of ``model.py`` (gone
+once the env step's cache was rebuilt). Recompiling everything after an edit costs developers
+~2.5 min; installed packages never see it.
 """
 
 from __future__ import annotations
@@ -28,11 +38,18 @@ import numba
 jit = numba.njit(cache=True, error_model="numpy", inline="always")
 """Decorator for scalar and batched kernels (``@jit``)."""
 
-jit_outlined = numba.njit(cache=True, error_model="numpy")
-"""For a large kernel called from several drivers: compiled once, called (not inlined)."""
+jit_outlined = numba.njit(cache=True, error_model="numpy", _nrt=False)
+"""For a large per-vehicle kernel called from several drivers: compiled once, called (not
+inlined), without reference counting (module docstring)."""
 
 jit_parallel = numba.njit(cache=True, error_model="numpy", parallel=True)
 """Decorator for batched drivers that loop over vehicles with ``numba.prange``."""
+
+jit_no_refcount = numba.njit(cache=True, error_model="numpy", _nrt=False)
+"""A serial batched driver that allocates nothing, without reference counting (module doc)."""
+
+jit_parallel_no_refcount = numba.njit(cache=True, error_model="numpy", parallel=True, _nrt=False)
+"""``jit_parallel`` without reference counting, for drivers that allocate nothing."""
 
 PARALLEL_MIN_VEHICLES = 256
 """Batches at least this large use the ``prange`` (multi-threaded) drivers; smaller ones a serial
@@ -92,7 +109,7 @@ def module_digests(directory: Path) -> dict[str, str]:
 
 
 def invalidate_stale_cache(package_dir: Path | None = None) -> bool:
-    """Delete the numba cache files of every physics module whose code (or inlined callees) changed.
+    """Delete every physics numba cache file if any physics module's code (or callees) changed.
 
     Args:
         package_dir: the ``tvc_gym/physics`` directory (default: this module's directory).
@@ -115,10 +132,8 @@ def invalidate_stale_cache(package_dir: Path | None = None) -> bool:
         removed = False
         if cache_dir.is_dir():
             for cached in (*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")):
-                module = cached.name.split(".", 1)[0]
-                if previous.get(module) != current.get(module):
-                    cached.unlink(missing_ok=True)
-                    removed = True
+                cached.unlink(missing_ok=True)
+                removed = True
         cache_dir.mkdir(exist_ok=True)
         stamp.write_text(json.dumps(current, indent=0, sort_keys=True))
         return removed

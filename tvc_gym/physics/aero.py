@@ -150,6 +150,13 @@ def table_value(table, k, i, wi, j, wj):
 
 
 @jit
+def airspeed_crossflow(u_air, v_air, w_air):
+    """(airspeed, crossflow speed sqrt(v^2 + w^2)) [m/s] from the air-relative body velocity."""
+    cross = math.sqrt(v_air * v_air + w_air * w_air)
+    return math.sqrt(u_air * u_air + cross * cross), cross
+
+
+@jit
 def incidence(u_air, v_air, w_air):
     """Incidence-plane flow geometry from the air-relative velocity in body axes [m/s].
 
@@ -158,8 +165,7 @@ def incidence(u_air, v_air, w_air):
         ``phi' = atan2(v, w)`` given by its sine and cosine (no trigonometry; phi' = 0 when the
         crossflow vanishes).
     """
-    cross = math.sqrt(v_air * v_air + w_air * w_air)
-    airspeed = math.sqrt(u_air * u_air + cross * cross)
+    airspeed, cross = airspeed_crossflow(u_air, v_air, w_air)
     alpha_total = math.atan2(cross, u_air)
     if cross > 0.0:
         return airspeed, alpha_total, v_air / cross, w_air / cross

@@ -161,8 +161,11 @@ def _reset_rows(p, est, cov, ready, rows, q, bias, given):
 
 
 @jit_outlined
-def estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out):
-    """Vehicle ``i``'s update (or its initialisation) and its output row (whole-batch arrays)."""
+def estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out, with_euler):
+    """Vehicle ``i``'s update (or its initialisation) and its output row (whole-batch arrays).
+
+    ``with_euler`` False leaves the Euler columns (4:7) of ``out`` alone (the env reads q).
+    """
     if ready[i] == 0:  # waiting for a first accelerometer + magnetometer sample
         if initialize_from_vectors(est, i, raw, p["declination_rad"]):
             _initial_covariance(p, cov, i)
@@ -181,7 +184,8 @@ def estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out):
         update_vehicle(p, est, cov, work, vec, i, raw, use_accel, use_mag, step)
     q0, q1, q2, q3 = est[i, E_Q], est[i, E_Q + 1], est[i, E_Q + 2], est[i, E_Q + 3]
     out[i, 0], out[i, 1], out[i, 2], out[i, 3] = q0, q1, q2, q3
-    out[i, 4], out[i, 5], out[i, 6] = euler_zyx_from_quaternion_scalar(q0, q1, q2, q3)
+    if with_euler:
+        out[i, 4], out[i, 5], out[i, 6] = euler_zyx_from_quaternion_scalar(q0, q1, q2, q3)
     for j in range(3):
         out[i, 7 + j] = raw[i, O_GYRO + j] - est[i, E_B + j]
         out[i, 10 + j] = est[i, E_B + j]
@@ -193,7 +197,7 @@ def estimate_serial(params, est, cov, work, vec, ready, raw, dt, out):
     """``estimate_vehicle`` for every vehicle (the arrays of ``AttitudeEstimator``)."""
     p = params[0]
     for i in range(est.shape[0]):
-        estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out)
+        estimate_vehicle(i, p, est, cov, work, vec, ready, raw, dt, out, True)
 
 
 @jit_parallel
@@ -201,7 +205,7 @@ def estimate_parallel(params, est, cov, work, vec, ready, raw, dt, out):
     """``estimate_serial``, threaded (same results, vehicle by vehicle)."""
     for k in numba.prange(est.shape[0]):
         i = np.int64(k)  # prange's index is unsigned: one specialisation for both drivers
-        estimate_vehicle(i, params[0], est, cov, work, vec, ready, raw, dt, out)
+        estimate_vehicle(i, params[0], est, cov, work, vec, ready, raw, dt, out, True)
 
 
 def _default_config():

@@ -37,10 +37,10 @@ from tvc_gym.physics.frames import normalize_quaternion_inplace, rotate_ned_to_b
 from tvc_gym.physics.integrators import INTEGRATOR_RK4, axpy_into, euler_update, rk4_combine
 from tvc_gym.physics.propulsion import (
     advance_battery,
-    advance_rotor,
     reaction_torque,
     rotor_momentum,
     rotor_speed_target,
+    spool_lag,
     thrust_from_rotor,
 )
 from tvc_gym.physics.rigid_body import rigid_body_derivative
@@ -289,17 +289,21 @@ def advance_actuators(x, commands, coeffs, delay_steps, delay_buffer, head, p, d
 
 
 @jit
-def advance_propulsion(x, throttle, rho, p, dt):
-    """Advance battery and rotor spool by one substep of ``dt`` (target held over it)."""
+def advance_propulsion(x, throttle, rho, p, dt, decay_up, decay_down, steady_target):
+    """Advance battery and rotor spool by one substep of ``dt`` (target held over it).
+
+    ``decay_up`` and ``decay_down`` are ``exp(-dt / tau)`` of the spool-up and spool-down time
+    constants (``advance_rotor``'s factors, computed once per control step), ``steady_target``
+    the target rotor speed at nominal voltage (used when the battery model is off).
+    """
     omega = x[sx.ROTOR_SPEED]
-    thrust_now = thrust_from_rotor(omega, rho, 0.0, p)
-    charge, voltage_ratio = advance_battery(x[sx.BATTERY_CHARGE_USED], thrust_now, p, dt)
-    x[sx.BATTERY_CHARGE_USED] = charge
-    target = rotor_speed_target(min(1.0, max(0.0, throttle)), p, voltage_ratio)
-    omega_new, _ = advance_rotor(
-        omega, target, p["spool_up_time_constant_s"], p["spool_down_time_constant_s"], dt
-    )
-    x[sx.ROTOR_SPEED] = omega_new
+    target = steady_target
+    if p["battery_enabled"] != 0:
+        thrust_now = thrust_from_rotor(omega, rho, 0.0, p)
+        charge, voltage_ratio = advance_battery(x[sx.BATTERY_CHARGE_USED], thrust_now, p, dt)
+        x[sx.BATTERY_CHARGE_USED] = charge
+        target = rotor_speed_target(min(1.0, max(0.0, throttle)), p, voltage_ratio)
+    x[sx.ROTOR_SPEED] = spool_lag(omega, target, decay_up if target > omega else decay_down)
 
 
 @jit
@@ -431,6 +435,10 @@ def advance_vehicle(
     length = delay_buffer.shape[1]
     throttle = commands[sx.CMD_THROTTLE]
     held = scratch[ROW_HELD]
+    # The spool's per-substep factors and (battery off) its target, once per control step.
+    decay_up = math.exp(-dt / p["spool_up_time_constant_s"])
+    decay_down = math.exp(-dt / p["spool_down_time_constant_s"])
+    steady_target = rotor_speed_target(min(1.0, max(0.0, throttle)), p, 1.0)
     for _ in range(substeps // m):
         update_held_air(x, held, wind_ned, gust_rates)
         for j in range(H_GUST_R + 1):
@@ -440,7 +448,9 @@ def advance_vehicle(
             if k > 0:
                 advance_actuators(x, commands, coeffs, delay_steps, delay_buffer, head, p, dt)
                 head = (head + 1) % length
-                advance_propulsion(x, throttle, held[H_RHO], p, dt)
+                advance_propulsion(
+                    x, throttle, held[H_RHO], p, dt, decay_up, decay_down, steady_target
+                )
             sample_effectors(x, p, trace, k)
         # Stage times 0, m dt / 2 and m dt: rows start, midpoint (a sample for even m, halfway
         # between two samples for odd m) and end.

@@ -119,8 +119,18 @@ def advance_rotor(omega, omega_target, tau_up_s, tau_down_s, dt_s):
         (omega_new [rad/s], omega_dot_mean [rad/s^2] = (omega_new - omega) / dt).
     """
     tau = tau_up_s if omega_target > omega else tau_down_s
-    omega_new = omega_target + (omega - omega_target) * math.exp(-dt_s / tau)
+    omega_new = spool_lag(omega, omega_target, math.exp(-dt_s / tau))
     return omega_new, (omega_new - omega) / dt_s
+
+
+@jit
+def spool_lag(omega, omega_target, decay):
+    """``advance_rotor``'s update with its factor ``decay = exp(-dt / tau)`` given [rad/s].
+
+    For callers that take many substeps of one ``dt`` and compute the spool-up and spool-down
+    factors once.
+    """
+    return omega_target + (omega - omega_target) * decay
 
 
 @jit

@@ -25,7 +25,13 @@ import numpy as np
 
 from tvc_gym.physics import model
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_parallel
+from tvc_gym.physics._jit import (
+    PARALLEL_MIN_VEHICLES,
+    jit,
+    jit_no_refcount,
+    jit_parallel,
+    jit_parallel_no_refcount,
+)
 from tvc_gym.physics.actuators import servo_delay_steps, servo_discretization
 from tvc_gym.physics.aero import air_data
 from tvc_gym.physics.atmosphere import (
@@ -51,14 +57,16 @@ def _commands_finite(commands):
     return True
 
 
-@jit
+@jit_no_refcount
 def _step_serial(
     state, commands, params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust,
     gravity, dt, substeps, rigid_substeps, integrator, scratch, trace, status, last_commands,
 ):  # fmt: skip
     if not _commands_finite(commands):
         return -1
-    last_commands[:] = commands
+    for i in range(commands.shape[0]):  # (a slice assignment needs the runtime)
+        for j in range(commands.shape[1]):
+            last_commands[i, j] = commands[i, j]
     diverged = 0
     for i in range(state.shape[0]):
         heads[i], status[i] = model.advance_vehicle(
@@ -70,21 +78,26 @@ def _step_serial(
     return diverged
 
 
-@jit_parallel
+@jit_parallel_no_refcount
 def _step_parallel(
     state, commands, params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust,
     gravity, dt, substeps, rigid_substeps, integrator, scratch, trace, status, last_commands,
 ):  # fmt: skip
     if not _commands_finite(commands):
         return -1
-    last_commands[:] = commands
+    for i in range(commands.shape[0]):  # (a slice assignment needs the runtime)
+        for j in range(commands.shape[1]):
+            last_commands[i, j] = commands[i, j]
     for i in numba.prange(state.shape[0]):
         heads[i], status[i] = model.advance_vehicle(
             state[i], commands[i], params[i], alpha, mach, table, coeffs[i], delays[i],
             buffers[i], heads[i], wind[i], gust[i], gravity, dt, substeps, rigid_substeps,
             integrator, scratch[i], trace[i],
         )  # fmt: skip
-    return status.sum()
+    diverged = 0
+    for i in range(state.shape[0]):  # (an array reduction would allocate)
+        diverged += status[i]
+    return diverged
 
 
 class FlightOutputs(NamedTuple):
@@ -121,14 +134,56 @@ NOUT_FLIGHT = 20
 
 
 @jit
+def _forces_row(i, state, params, alpha, mach, table, wind, gust, gravity, scratch):
+    """Vehicle ``i``'s force model at its state, its effectors held where they are.
+
+    Returns:
+        (static pressure [Pa], gimbal pitch, yaw [rad] after the limit, non-gravitational body
+        force fx, fy, fz [N], thrust [N]); the rigid-body derivative is left in ``scratch[i, 0]``
+        (its angular acceleration in the omega rows).
+    """
+    x = state[i]
+    held = scratch[i, 5]
+    pressure, pitch, yaw = model.set_held_from_state(
+        x, held, params[i], wind[i], gust[i], 0.0, 0.0, 0.0
+    )
+    fx, fy, fz, thrust = model.full_derivative(
+        x, held, params[i], alpha, mach, table, gravity, scratch[i, 0]
+    )
+    return pressure, pitch, yaw, fx, fy, fz, thrust
+
+
+@jit
+def imu_inputs_row(i, state, params, alpha, mach, table, wind, gust, gravity, scratch, force,
+                   angular_accel):  # fmt: skip
+    """Row i of ``FlightOutputs.specific_force_body_m_s2`` and ``.angular_accel_body_rad_s2``.
+
+    The same numbers as ``flight_output_row``'s ``O_LOAD`` (times g0) and ``O_ANGULAR_ACCEL``
+    columns, without the air data and Euler angles nothing downstream of an IMU needs.
+    """
+    _, _, _, fx, fy, fz, _ = _forces_row(
+        i, state, params, alpha, mach, table, wind, gust, gravity, scratch
+    )
+    weight = params[i]["mass_kg"] * G0
+    rates = scratch[i, 0]
+    force[i, 0] = fx / weight * G0
+    force[i, 1] = fy / weight * G0
+    force[i, 2] = fz / weight * G0
+    angular_accel[i, 0] = rates[sx.OMEGA_P]
+    angular_accel[i, 1] = rates[sx.OMEGA_Q]
+    angular_accel[i, 2] = rates[sx.OMEGA_R]
+
+
+@jit
 def flight_output_row(i, state, params, alpha, mach, table, wind, gust, gravity, scratch, out):
     """Vehicle ``i``'s derived flight quantities into ``out[i]`` (columns ``O_*``)."""
     x = state[i]
     p = params[i]
+    pressure, pitch, yaw, fx, fy, fz, thrust = _forces_row(
+        i, state, params, alpha, mach, table, wind, gust, gravity, scratch
+    )
     held = scratch[i, 5]
-    pressure, pitch, yaw = model.set_held_from_state(x, held, p, wind[i], gust[i], 0.0, 0.0, 0.0)
     rates = scratch[i, 0]
-    fx, fy, fz, thrust = model.full_derivative(x, held, p, alpha, mach, table, gravity, rates)
     wn, we, wd = rotate_ned_to_body(
         x[sx.Q0], x[sx.Q1], x[sx.Q2], x[sx.Q3], wind[i, 0], wind[i, 1], wind[i, 2]
     )

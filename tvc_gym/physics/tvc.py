@@ -162,6 +162,11 @@ def limit_gimbal(gimbal_pitch_rad, gimbal_yaw_rad, shape, limit_rad):
         return gimbal_pitch_rad, gimbal_yaw_rad
     t = gimbal_pitch_rad
     e = gimbal_yaw_rad
+    # Fast exit without trigonometry: the deflection never exceeds hypot(t, e) (a right
+    # spherical triangle's hypotenuse is shorter than the plane one on the same legs), so inside
+    # that disc, less a margin far above rounding, the exact test below would pass too.
+    if t * t + e * e < limit_rad * limit_rad * (1.0 - 1e-9):
+        return t, e
     d = gimbal_deflection(t, e)
     if not d > limit_rad:  # inside the cone (a NaN passes through)
         return t, e

@@ -94,12 +94,20 @@ class _OffPolicyParams(_Frozen):
     gamma: Discount = 0.99
     train_freq: Int = Field(default=1, ge=1, le=100000, description="vector steps per update")
     gradient_steps: Int = Field(default=1, ge=-1, le=10000, description="-1: as many as steps")
+    n_steps: Int = Field(default=1, ge=1, le=1000, description="n-step returns for the critic")
 
 
 class SACParams(_OffPolicyParams):
     """``stable_baselines3.SAC`` hyperparameters."""
 
     ent_coef: str | Real = Field(default="auto", description="'auto', 'auto_0.1' or a number")
+    target_entropy: Literal["auto"] | Real = Field(
+        default="auto", description="'auto' (-action dimension) or a number"
+    )
+    use_sde: bool = Field(default=False, description="generalized state-dependent exploration")
+    sde_sample_freq: Int = Field(
+        default=-1, ge=-1, le=100000, description="steps between gSDE noise draws (-1: per rollout)"
+    )
 
 
 class TD3Params(_OffPolicyParams):
