@@ -6,7 +6,7 @@ standalone objects do one after the other (``map_actions``, ``WindField.advance`
 ``AttitudeEstimator.update``, ``kernels.observe_rows``), calling the same per-vehicle kernels, so
 the env equals the composition of the standalone physics bit for bit (tested).
 
-After the action map, every stage runs vehicle by vehicle (``_vehicle``): one vehicle's wind,
+After the action map, every stage runs vehicle by vehicle (``_vehicles``): one vehicle's wind,
 physics, sensors, AHRS and observation back to back while its arrays are in cache, in one loop
 over the batch: serial for small batches, threaded (``prange``) for large ones (``ws.parallel``).
 The vehicles are independent, so the order changes nothing; one loop instead of one per stage
