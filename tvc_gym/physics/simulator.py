@@ -57,6 +57,17 @@ def _commands_finite(commands):
     return True
 
 
+@jit
+def _copy_2d(source, target):
+    """``target[:] = source`` for 2-D arrays, element by element.
+
+    A slice assignment would need numba's runtime, which the drivers below run without.
+    """
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            target[i, j] = source[i, j]
+
+
 @jit_no_refcount
 def _step_serial(
     state, commands, params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust,
@@ -64,9 +75,7 @@ def _step_serial(
 ):  # fmt: skip
     if not _commands_finite(commands):
         return -1
-    for i in range(commands.shape[0]):  # (a slice assignment needs the runtime)
-        for j in range(commands.shape[1]):
-            last_commands[i, j] = commands[i, j]
+    _copy_2d(commands, last_commands)
     diverged = 0
     for i in range(state.shape[0]):
         heads[i], status[i] = model.advance_vehicle(
@@ -85,9 +94,7 @@ def _step_parallel(
 ):  # fmt: skip
     if not _commands_finite(commands):
         return -1
-    for i in range(commands.shape[0]):  # (a slice assignment needs the runtime)
-        for j in range(commands.shape[1]):
-            last_commands[i, j] = commands[i, j]
+    _copy_2d(commands, last_commands)
     for i in numba.prange(state.shape[0]):
         heads[i], status[i] = model.advance_vehicle(
             state[i], commands[i], params[i], alpha, mach, table, coeffs[i], delays[i],
