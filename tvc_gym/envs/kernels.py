@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from tvc_gym.envs import layout as lay
@@ -23,7 +22,7 @@ from tvc_gym.envs import tasks as tk
 from tvc_gym.envs.rewards import NW, reward_terms
 from tvc_gym.envs.termination import NL, termination_code
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit, jit_parallel
+from tvc_gym.physics._jit import jit
 from tvc_gym.physics.aero import air_data, airspeed_crossflow
 from tvc_gym.physics.frames import (
     euler_zyx_from_quaternion_scalar,
@@ -275,20 +274,6 @@ def observe_rows(
     for j in range(rows.shape[0]):
         observe_row(
             rows[j], mode, state, wind, measured, actions, previous, reference, task, steps,
-            diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
-            truncated,
-        )  # fmt: skip
-
-
-@jit_parallel
-def observe_all_parallel(
-    mode, state, wind, measured, actions, previous, reference, task, steps, diverged,
-    settings, columns, bounds, features, truth, obs, terms, reward, code, truncated,
-):  # fmt: skip
-    """``observe_rows`` over every row, threaded (large batches; same results row by row)."""
-    for k in numba.prange(state.shape[0]):
-        observe_row(
-            np.int64(k), mode, state, wind, measured, actions, previous, reference, task, steps,
             diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
             truncated,
         )  # fmt: skip
