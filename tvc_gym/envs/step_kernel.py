@@ -90,13 +90,13 @@ def _vehicles(
             integrator, scratch[i], trace[i],
         )  # fmt: skip
         if sensing:  # SensorSuite.measure, then AttitudeEstimator.update
-            imu_inputs_row(
+            pressure, sound = imu_inputs_row(
                 i, state, params, alpha, mach, table, wind, gust, gravity, scratch, force,
                 angular_accel,
             )  # fmt: skip
             measure_vehicle(
                 i, sensor_params, sensor_dyn, sensor_clock, sensor_lines, sensor_streams, state,
-                force, angular_accel, wind, raw,
+                force, angular_accel, wind, pressure, sound, raw,
             )  # fmt: skip
             if estimated:
                 estimate_vehicle(
@@ -183,13 +183,13 @@ def reset_observation(ws, rows):
         est_params = ws.est_params[0]
         for j in range(rows.shape[0]):
             i = rows[j]
-            imu_inputs_row(
+            pressure, sound = imu_inputs_row(
                 i, state, ws.params, ws.alpha_grid, ws.mach_grid, ws.table, ws.wind, ws.gust,
                 ws.gravity, ws.scratch, force, angular_accel,
             )  # fmt: skip
             measure_vehicle(
                 i, ws.sensor_params, ws.sensor_dyn, ws.sensor_clock, ws.sensor_lines,
-                ws.sensor_streams, state, force, angular_accel, ws.wind, raw,
+                ws.sensor_streams, state, force, angular_accel, ws.wind, pressure, sound, raw,
             )  # fmt: skip
             if estimated:
                 estimate_vehicle(

@@ -184,9 +184,9 @@ def impact_pressure_scalar(pressure_pa, mach):
         pressure_pa: static pressure [Pa].
         mach: Mach number of the flow at the probe [-].
     """
-    return pressure_pa * (
-        (1.0 + 0.5 * (GAMMA - 1.0) * mach * mach) ** (GAMMA / (GAMMA - 1.0)) - 1.0
-    )
+    y = 1.0 + 0.5 * (GAMMA - 1.0) * mach * mach
+    # y^(gamma / (gamma - 1)) = y^3.5 = y^3 sqrt(y): no pow on the sensors' hot path.
+    return pressure_pa * (y * y * y * math.sqrt(y) - 1.0)
 
 
 @jit

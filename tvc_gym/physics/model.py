@@ -45,8 +45,9 @@ from tvc_gym.physics.propulsion import (
 )
 from tvc_gym.physics.rigid_body import rigid_body_derivative
 from tvc_gym.physics.tvc import (
-    apply_misalignment,
     limit_gimbal,
+    misalignment_cos_sin,
+    rotate_misaligned,
     thrust_direction,
     thrust_direction_rate,
     thrust_force_moment_scalar,
@@ -230,14 +231,24 @@ def update_held_air(x, held, wind_ned, gust_rates):
 
 
 @jit
-def set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate):
-    """Thrust direction (with misalignment) and its rate from the achieved gimbal angles."""
-    order = p["gimbal_order"]
-    ux, uy, uz = thrust_direction(pitch, yaw, order)
+def misalignment(p):
+    """The vehicle's thrust misalignment as ``set_held_thrust_axis`` takes it (cosines, sines)."""
     mis = p["thrust_misalignment_rad"]
-    ux, uy, uz = apply_misalignment(ux, uy, uz, mis[0], mis[1])
+    return misalignment_cos_sin(mis[0], mis[1])
+
+
+@jit
+def set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, mis):
+    """Thrust direction (with misalignment) and its rate from the achieved gimbal angles.
+
+    ``mis`` is ``misalignment(p)``, computed once by callers that fill several rows.
+    """
+    order = p["gimbal_order"]
+    cy, sy, cz, sz = mis
+    ux, uy, uz = thrust_direction(pitch, yaw, order)
+    ux, uy, uz = rotate_misaligned(ux, uy, uz, cy, sy, cz, sz)
     dux, duy, duz = thrust_direction_rate(pitch, yaw, pitch_rate, yaw_rate, order)
-    dux, duy, duz = apply_misalignment(dux, duy, duz, mis[0], mis[1])  # linear: exact for du/dt
+    dux, duy, duz = rotate_misaligned(dux, duy, duz, cy, sy, cz, sz)  # linear: exact for du/dt
     held[H_UX] = ux
     held[H_UY] = uy
     held[H_UZ] = uz
@@ -262,7 +273,7 @@ def set_held_from_state(x, held, p, wind_ned, gust_rates, pitch_rate, yaw_rate, 
     pitch, yaw = limit_gimbal(x[o], x[o + 1], p["gimbal_limit_shape"], p["gimbal_limit_rad"])
     c = o + sx.SERVO_CANARD0
     held[H_ROLL], held[H_PITCH], held[H_YAW] = canard_effective(x[c], x[c + 1], x[c + 2], x[c + 3])
-    set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate)
+    set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, misalignment(p))
     held[H_ROTOR] = x[sx.ROTOR_SPEED]
     held[H_ROTOR_DOT] = rotor_dot
     return pressure, pitch, yaw
@@ -332,20 +343,21 @@ def _interpolate(trace, row, k0, k1, weight, span):
 
 
 @jit
-def set_held_effectors(held, p, trace, k0, weight, m, dt):
+def set_held_effectors(held, p, trace, k0, weight, m, dt, mis):
     """Effector inputs at the stage time ``(k0 + weight) dt`` from the samples in ``trace``.
 
     Values are interpolated linearly between samples ``k0`` and ``k0 + 1``. Rates (gimbal and
     rotor accelerations, which enter only through the change of the rotor's angular momentum) are
     the mean over the whole rigid step, ``(v(m) - v(0)) / (m dt)``, so that the RK4 quadrature of
-    the momentum change over the step is exact however sharply the servo moved inside it.
+    the momentum change over the step is exact however sharply the servo moved inside it. ``mis``
+    is ``misalignment(p)``.
     """
     step = m * dt
     pitch, _ = _interpolate(trace, E_GIMBAL_PITCH, k0, k0 + 1, weight, dt)
     yaw, _ = _interpolate(trace, E_GIMBAL_YAW, k0, k0 + 1, weight, dt)
     _, pitch_rate = _interpolate(trace, E_GIMBAL_PITCH, 0, m, 0.0, step)
     _, yaw_rate = _interpolate(trace, E_GIMBAL_YAW, 0, m, 0.0, step)
-    set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate)
+    set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, mis)
     held[H_ROLL], _ = _interpolate(trace, E_ROLL, k0, k0 + 1, weight, dt)
     held[H_PITCH], _ = _interpolate(trace, E_PITCH, k0, k0 + 1, weight, dt)
     held[H_YAW], _ = _interpolate(trace, E_YAW, k0, k0 + 1, weight, dt)
@@ -439,6 +451,7 @@ def advance_vehicle(
     decay_up = math.exp(-dt / p["spool_up_time_constant_s"])
     decay_down = math.exp(-dt / p["spool_down_time_constant_s"])
     steady_target = rotor_speed_target(min(1.0, max(0.0, throttle)), p, 1.0)
+    mis = misalignment(p)  # the stage rows' thrust axes share it
     for _ in range(substeps // m):
         update_held_air(x, held, wind_ned, gust_rates)
         for j in range(H_GUST_R + 1):
@@ -460,7 +473,7 @@ def advance_vehicle(
                 k0, weight = m // 2, 0.0 if m % 2 == 0 else 0.5
             elif r == 2:
                 k0, weight = m - 1, 1.0
-            set_held_effectors(scratch[ROW_HELD + r], p, trace, k0, weight, m, dt)
+            set_held_effectors(scratch[ROW_HELD + r], p, trace, k0, weight, m, dt, mis)
         integrate_rigid(x, p, alpha_grid, mach_grid, table, gravity, m * dt, integrator, scratch)
     for j in range(sx.NX):
         if not math.isfinite(x[j]):

@@ -125,12 +125,26 @@ class SensorReadings(NamedTuple):
         return self.mag
 
 
+@jit
+def air_at(state, i):
+    """(static pressure [Pa], speed of sound [m/s]) of the US76 atmosphere at vehicle i's altitude.
+
+    ``measure_vehicle``'s air data, for callers that have not evaluated the atmosphere there.
+    """
+    _, pressure, _, sound, _ = atmosphere_scalar(-state[i, sx.POS_D], False)
+    return pressure, sound
+
+
 @jit_outlined
-def measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
+def measure_vehicle(
+    i, params, dyn, clock, lines, streams, state, force, angular_accel, wind, pressure_pa,
+    sound_m_s, out,
+):  # fmt: skip
     """One control step of vehicle ``i``'s sensors: sample what is due, delay, write its output.
 
     Every array is the whole batch, indexed by ``i`` (no per-vehicle views: their reference
-    counts would be contended between threads in the parallel driver).
+    counts would be contended between threads in the parallel driver). The air at the vehicle
+    comes from the caller (``air_at``; the env step has it from the IMU inputs' force model).
 
     Args:
         i: vehicle index.
@@ -143,6 +157,8 @@ def measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular
         force: (N, 3) specific force at the CG, body axes [m/s^2].
         angular_accel: (N, 3) body axes [rad/s^2].
         wind: (N, 3) NED [m/s].
+        pressure_pa: static pressure at vehicle i's altitude [Pa] (``air_at``).
+        sound_m_s: speed of sound there [m/s].
         out: (N, NOUT) output rows.
     """
     p = params[i]
@@ -177,14 +193,12 @@ def measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular
         mag_sample(p, streams, i, bx, by, bz, lines)
     baro_due = out[i, O_NEW + BARO] != 0.0
     pitot_due = out[i, O_NEW + PITOT] != 0.0
-    if baro_due or pitot_due:
-        _, pressure, _, sound, _ = atmosphere_scalar(-state[i, sx.POS_D], False)
-        if baro_due:
-            baro_sample(p, dyn, streams, i, pressure, first, lines)
-        if pitot_due:
-            wind_x, _, _ = rotate_ned_to_body(q0, q1, q2, q3, wind[i, 0], wind[i, 1], wind[i, 2])
-            axial = state[i, sx.VEL_U] - wind_x
-            pitot_sample(p, dyn, streams, i, pressure, sound, axial, lines)
+    if baro_due:
+        baro_sample(p, dyn, streams, i, pressure_pa, first, lines)
+    if pitot_due:
+        wind_x, _, _ = rotate_ned_to_body(q0, q1, q2, q3, wind[i, 0], wind[i, 1], wind[i, 2])
+        axial = state[i, sx.VEL_U] - wind_x
+        pitot_sample(p, dyn, streams, i, pressure_pa, sound_m_s, axial, lines)
     if first:
         for s in range(NUM_SENSORS):
             delay_fill(lines, i, s)  # every sensor samples on the first step
@@ -206,8 +220,9 @@ def measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular
 def measure_serial(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out):
     """``measure_vehicle`` for every vehicle (the arrays of ``SensorSuite``)."""
     for i in range(state.shape[0]):
+        pressure, sound = air_at(state, i)
         measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel, wind,
-                        out)  # fmt: skip
+                        pressure, sound, out)  # fmt: skip
 
 
 @jit_parallel
@@ -215,16 +230,18 @@ def measure_parallel(params, dyn, clock, lines, streams, state, force, angular_a
     """``measure_serial``, threaded (same results, vehicle by vehicle)."""
     for k in numba.prange(state.shape[0]):
         i = np.int64(k)  # prange's index is unsigned: one specialisation for both drivers
+        pressure, sound = air_at(state, i)
         measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel, wind,
-                        out)  # fmt: skip
+                        pressure, sound, out)  # fmt: skip
 
 
 @jit
 def _record(params, dyn, clock, lines, streams, state, force, angular_accel, wind, out, rec):
     for step in range(rec.shape[0]):
         for i in range(state.shape[0]):
+            pressure, sound = air_at(state, i)
             measure_vehicle(i, params, dyn, clock, lines, streams, state, force, angular_accel,
-                            wind, out)  # fmt: skip
+                            wind, pressure, sound, out)  # fmt: skip
             for j in range(6):
                 rec[step, i, j] = out[i, O_GYRO + j]
 

@@ -167,8 +167,12 @@ def imu_inputs_row(i, state, params, alpha, mach, table, wind, gust, gravity, sc
 
     The same numbers as ``flight_output_row``'s ``O_LOAD`` (times g0) and ``O_ANGULAR_ACCEL``
     columns, without the air data and Euler angles nothing downstream of an IMU needs.
+
+    Returns:
+        (static pressure [Pa], speed of sound [m/s]) at the vehicle, which the force model
+        evaluated (``sensors.air_at``'s numbers, for ``measure_vehicle``).
     """
-    _, _, _, fx, fy, fz, _ = _forces_row(
+    pressure, _, _, fx, fy, fz, _ = _forces_row(
         i, state, params, alpha, mach, table, wind, gust, gravity, scratch
     )
     weight = params[i]["mass_kg"] * G0
@@ -179,6 +183,7 @@ def imu_inputs_row(i, state, params, alpha, mach, table, wind, gust, gravity, sc
     angular_accel[i, 0] = rates[sx.OMEGA_P]
     angular_accel[i, 1] = rates[sx.OMEGA_Q]
     angular_accel[i, 2] = rates[sx.OMEGA_R]
+    return pressure, scratch[i, 5, model.H_SOUND]
 
 
 @jit

@@ -107,10 +107,23 @@ def apply_misalignment(ux, uy, uz, eps_y, eps_z):
     Returns:
         (ux, uy, uz) [-], the rotated direction, body axes.
     """
-    cy = math.cos(eps_y)
-    sy = math.sin(eps_y)
-    cz = math.cos(eps_z)
-    sz = math.sin(eps_z)
+    cy, sy, cz, sz = misalignment_cos_sin(eps_y, eps_z)
+    return rotate_misaligned(ux, uy, uz, cy, sy, cz, sz)
+
+
+@jit
+def misalignment_cos_sin(eps_y, eps_z):
+    """(cos eps_y, sin eps_y, cos eps_z, sin eps_z): ``rotate_misaligned``'s inputs.
+
+    A vehicle's misalignment is fixed, so a caller that rotates several directions (the force
+    model's stage rows) computes these once.
+    """
+    return math.cos(eps_y), math.sin(eps_y), math.cos(eps_z), math.sin(eps_z)
+
+
+@jit
+def rotate_misaligned(ux, uy, uz, cy, sy, cz, sz):
+    """``apply_misalignment`` with the angles given by their cosines and sines."""
     # R_y(a): x' = c x + s z, z' = -s x + c z
     x1 = cy * ux + sy * uz
     z1 = -sy * ux + cy * uz
