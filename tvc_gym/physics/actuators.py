@@ -81,9 +81,13 @@ def canard_effective(c0, c1, c2, c3):
 
 @jit
 def quantize(value, step):
-    """Round to the nearest multiple of ``step`` (half up); ``step <= 0`` disables it."""
+    """Round to the nearest multiple of ``step`` (half up); ``step <= 0`` disables it.
+
+    ``np.floor`` stays in floating point; numba's ``math.floor`` returns an int64, a round trip
+    through the integer unit on every servo substep (the same numbers below 2^63).
+    """
     if step > 0.0:
-        return step * math.floor(value / step + 0.5)
+        return step * np.floor(value / step + 0.5)
     return value
 
 

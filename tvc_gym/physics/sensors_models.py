@@ -22,7 +22,7 @@ Models (docs/sensors.md sections 2-5):
 
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import (
@@ -69,7 +69,7 @@ def _draw(std, streams, i, column):
 def _finish(value, quantum, limit):
     """Quantize (if ``quantum > 0``) then saturate at +-``limit``."""
     if quantum > 0.0:
-        value = quantum * math.floor(value / quantum + 0.5)
+        value = quantum * np.floor(value / quantum + 0.5)  # float floor (actuators.quantize)
     return min(max(value, -limit), limit)
 
 
