@@ -26,7 +26,6 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import (
     BaseModel,
-    ConfigDict,
     Discriminator,
     Field,
     PrivateAttr,
@@ -36,6 +35,7 @@ from pydantic import (
     model_validator,
 )
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_yaml import (
     ConfigError,
     FieldProblems,
@@ -70,8 +70,8 @@ MixGain = Annotated[float, Strict(), Field(ge=-10.0, le=10.0)]  # [-]
 MixRow = tuple[MixGain, MixGain, MixGain]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 def _check(*checks: tuple[bool, str, str, str, Any]) -> None:

@@ -19,8 +19,6 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
-    BaseModel,
-    ConfigDict,
     Discriminator,
     Field,
     Strict,
@@ -29,6 +27,7 @@ from pydantic import (
     model_validator,
 )
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_sensors import EstimatorConfig, SensorsConfig
 from tvc_gym.config_wind import WindConfig
 from tvc_gym.config_yaml import (
@@ -62,8 +61,8 @@ Weight = Annotated[float, Strict(), Field(ge=0.0, le=1000.0)]
 Range = tuple[NonNegative, NonNegative]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 def _ordered(low: float, high: float, key: str) -> None:

@@ -24,8 +24,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, Strict, ValidationError
+from pydantic import Field, PrivateAttr, Strict, ValidationError
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_yaml import ConfigError, load_yaml, split_provenance, validation_problems
 
 __all__ = [
@@ -57,8 +58,8 @@ _RATE_DOC = "[Hz] sample rate; null: every control step. control rate / rate mus
 _LATENCY_DOC = "[samples] transport delay, in samples of this sensor"
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 def _derived(convert, doc: str) -> cached_property:

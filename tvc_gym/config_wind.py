@@ -21,8 +21,6 @@ from types import MappingProxyType
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
-    BaseModel,
-    ConfigDict,
     Discriminator,
     Field,
     PrivateAttr,
@@ -32,6 +30,7 @@ from pydantic import (
     model_validator,
 )
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_yaml import (
     ConfigError,
     FieldProblems,
@@ -59,10 +58,8 @@ Sigma = Annotated[float, Strict(), Field(ge=0.0, le=50.0)]  # [m/s]
 Length = Annotated[float, Strict(), Field(gt=0.0, le=1e5)]  # [m]
 
 
-class _Frozen(BaseModel):
-    # Derived values are plain properties, not cached: ``model_copy(update=...)`` (randomization)
-    # would carry a cached value over from the original.
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 class SteadyWindConfig(_Frozen):

@@ -34,8 +34,9 @@ from functools import lru_cache
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import Field, Strict, model_validator
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_wind import SteadyWindConfig, TurbulenceConfig, WindConfig
 from tvc_gym.config_yaml import FieldProblems, Problem
 from tvc_gym.physics import state as sx
@@ -57,8 +58,8 @@ _GIMBAL = (sx.SERVO_GIMBAL_PITCH, sx.SERVO_GIMBAL_YAW)
 _CANARDS = tuple(range(sx.SERVO_CANARD0, sx.SERVO_CANARD0 + sx.NUM_CANARDS))
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 _NEEDS = {
@@ -300,7 +301,7 @@ def wind_config(base: WindConfig, choice: np.ndarray) -> WindConfig:
         update["steady"] = SteadyWindConfig(
             speed_m_s=float(choice[2]), direction_from_deg=float(choice[3])
         )
-    return base.model_copy(update=update)  # WindConfig caches nothing derived itself
+    return base.model_copy(update=update)  # validated anew (config_base.FrozenModel)
 
 
 class RandomizationConfig(_Frozen):

@@ -23,8 +23,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
+from pydantic import Field, Strict, ValidationError, model_validator
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_yaml import (
     ConfigError,
     FieldProblems,
@@ -52,8 +53,8 @@ WIND_STEADY_M_S = {"none": 0.0, "light": 2.0, "moderate": 4.0, "severe": 6.0}
 Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 class Scenario(_Frozen):

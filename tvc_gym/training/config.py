@@ -13,8 +13,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError
+from pydantic import Field, Strict, ValidationError
 
+from tvc_gym.config_base import FrozenModel
 from tvc_gym.config_yaml import ConfigError, load_yaml, validation_problems
 
 __all__ = [
@@ -35,8 +36,8 @@ Rate = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 Discount = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+class _Frozen(FrozenModel):
+    """This module's configuration base (``config_base.FrozenModel``)."""
 
 
 class EnvSection(_Frozen):
