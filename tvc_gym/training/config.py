@@ -109,6 +109,17 @@ class SACParams(_OffPolicyParams):
     sde_sample_freq: Int = Field(
         default=-1, ge=-1, le=100000, description="steps between gSDE noise draws (-1: per rollout)"
     )
+    caps_spatial: Real = Field(
+        default=0.0, ge=0.0, le=100.0,
+        description="CAPS weight of mean ||mu(s) - mu(s + eps)|| in the actor loss (0: off)",
+    )  # fmt: skip
+    caps_sigma: Real = Field(
+        default=0.05, gt=0.0, le=10.0, description="CAPS eps standard deviation [normalized obs]"
+    )
+    caps_temporal: Real = Field(
+        default=0.0, ge=0.0, le=100.0,
+        description="CAPS weight of mean ||mu(s_t) - mu(s_t+1)|| in the actor loss (0: off)",
+    )  # fmt: skip
 
 
 class TD3Params(_OffPolicyParams):

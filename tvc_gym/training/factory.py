@@ -68,8 +68,10 @@ _ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = None) -> Any:
     """A fresh SB3 model of ``config.algorithm`` on ``venv``."""
     import torch
-    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3 import PPO, TD3
     from stable_baselines3.common.noise import NormalActionNoise
+
+    from tvc_gym.training.smooth_sac import SmoothSAC
 
     params = config.params.model_dump()
     policy = config.policy
@@ -86,7 +88,7 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
         return PPO("MlpPolicy", venv, policy_kwargs=kwargs, **params, **common)
     kwargs = {"net_arch": list(policy.net_arch), "activation_fn": activation}
     if config.algorithm == "sac":
-        return SAC("MlpPolicy", venv, policy_kwargs=kwargs, **params, **common)
+        return SmoothSAC("MlpPolicy", venv, policy_kwargs=kwargs, **params, **common)
     std = params.pop("action_noise_std")
     size = venv.action_space.shape[0]
     noise = NormalActionNoise(np.zeros(size), std * np.ones(size)) if std > 0 else None
@@ -95,7 +97,9 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
 
 def load_model(config: TrainConfig, path: str, venv: Any, tensorboard_log: str | None = None):
     """Load a checkpointed model of ``config.algorithm`` onto ``venv``."""
-    from stable_baselines3 import PPO, SAC, TD3
+    from stable_baselines3 import PPO, TD3
 
-    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[config.algorithm]
+    from tvc_gym.training.smooth_sac import SmoothSAC
+
+    cls = {"ppo": PPO, "sac": SmoothSAC, "td3": TD3}[config.algorithm]
     return cls.load(path, env=venv, device=config.device, tensorboard_log=tensorboard_log)
