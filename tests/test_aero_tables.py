@@ -270,3 +270,30 @@ def test_nan_lookup_propagates_nan():
     index, weight = grid_interval(grid, float("nan"))
     assert index == 0 and math.isnan(weight)
     assert grid_interval.py_func(grid, float("nan"))[0] == 0
+
+
+def test_grid_interval_locates_like_searchsorted():
+    """The O(1) guess plus walk finds the same cell as ``np.searchsorted`` on uniform, graded and
+    random grids (nodes, both ends and beyond included), with the exact linear weight."""
+    from tvc_gym.physics.aero import grid_interval
+
+    rng = np.random.default_rng(0)
+    grids = [
+        np.radians(np.arange(0.0, 91.0)),  # the tables' 1-degree alpha grid
+        np.array([0.0, 0.0293863, 0.05, 0.1, 0.15, 0.2, 0.3]),  # their Mach grid
+        np.geomspace(1e-3, 10.0, 17),
+        np.cumsum(rng.uniform(1e-3, 1.0, 40)),
+    ]
+    for grid in grids:
+        xs = np.concatenate(
+            [grid, rng.uniform(grid[0] - 1.0, grid[-1] + 1.0, 400), [-np.inf, np.inf]]
+        )
+        for x in xs:
+            i, w = grid_interval(grid, float(x))
+            if x <= grid[0]:
+                assert (i, w) == (0, 0.0)
+            elif x >= grid[-1]:
+                assert (i, w) == (grid.size - 2, 1.0)
+            else:
+                assert i == np.searchsorted(grid, x, side="right") - 1
+                assert w == (x - grid[i]) / (grid[i + 1] - grid[i])

@@ -100,3 +100,26 @@ def test_reward_terms_sum_exactly_to_the_reward():
             src = infos if infos.get("_reward_alive", np.zeros(8, bool))[i] else infos["final_info"]
             assert rewards[i] == sum(src[key][i] for key in REWARD_KEYS)
     assert "none" in seen
+
+
+def test_vector_step_returns_fresh_arrays_and_read_only_masks():
+    """What a step returns is never rewritten by later steps (autoresets included), and the
+    ``_key`` masks, shared by the keys of one infos dict, refuse writes instead of changing
+    their neighbours."""
+    envs = gym.make_vec("TvcGym/Hover-v0", num_envs=4, overrides=SHORT)
+    envs.reset(seed=0)
+    rng = np.random.default_rng(5)
+    held = []
+    ends = 0
+    for _ in range(150):
+        obs, rewards, terminated, truncated, infos = envs.step(rng.uniform(-1, 1, (4, 4)))
+        ends += int(np.sum(terminated | truncated))
+        arrays = [obs, rewards, terminated, truncated, infos["state"]]
+        held.append((arrays, [a.copy() for a in arrays]))
+        mask = infos["_state"]
+        with pytest.raises(ValueError, match="read-only"):
+            mask[0] = False
+    assert ends >= 4  # autoresets happened in between
+    for arrays, copies in held:
+        for a, b in zip(arrays, copies, strict=True):
+            np.testing.assert_array_equal(a, b)

@@ -108,3 +108,35 @@ def test_reset_observation_is_the_first_measurement():
     q_true = e.sim.state[:, sx.Q_BODY_TO_NED]
     angle = 2.0 * np.degrees(np.arccos(np.minimum(1.0, np.abs(np.sum(q_est * q_true, axis=1)))))
     assert np.all(angle > 0.0) and np.all(angle < 0.5)
+
+
+def _own(e: Engine, name: str) -> np.ndarray:
+    return e.sim.state if name == "state" else getattr(e, name)
+
+
+@pytest.mark.parametrize("num", [3, 260])  # serial and threaded vehicle loops
+def test_step_outputs_are_the_engine_arrays_and_switch_off(num):
+    """``Engine.step(actions, outputs)`` fills the given arrays with exactly the engine's own
+    outputs of that step (before any reset), the same step as without them; a later step without
+    outputs leaves them alone (the workspace is pointed back at the engine's arrays)."""
+    config = load_env_config("attitude_tracking", {"randomization": "eval"})
+    with_out, plain = Engine(config, num), Engine(config, num)
+    for e in (with_out, plain):
+        e.seed(e.rows, list(range(num)))
+        e.reset_rows(e.rows)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        a = rng.uniform(-1.0, 1.0, (num, 4))
+        out = with_out.new_outputs()
+        with_out.step(a, out)
+        plain.step(a)
+        for name, value in zip(out._fields, out, strict=True):
+            np.testing.assert_array_equal(value, _own(plain, name), name)
+            assert value is not _own(with_out, name)
+    kept = [v.copy() for v in out]
+    a = rng.uniform(-1.0, 1.0, (num, 4))
+    with_out.step(a)
+    plain.step(a)
+    np.testing.assert_array_equal(with_out.obs, plain.obs)
+    for value, before in zip(out, kept, strict=True):
+        np.testing.assert_array_equal(value, before)

@@ -15,6 +15,7 @@ seed, so the vector env with seeds [s0..sN-1] equals N single envs with those se
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -29,7 +30,7 @@ from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
-from tvc_gym.envs.step_kernel import OK, engine_step, reset_observation
+from tvc_gym.envs.step_kernel import OK, engine_step, reset_observation, set_outputs
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
@@ -41,6 +42,18 @@ from tvc_gym.physics.sensors_params import NOUT
 from tvc_gym.physics.simulator import Simulator
 from tvc_gym.physics.wind import WindField, coarse_step_warning
 from tvc_gym.randomization import wind_config
+
+
+class StepOutputs(NamedTuple):
+    """Per-step copies of the engine's outputs (``Engine.new_outputs``), written by the step."""
+
+    obs: np.ndarray
+    reward: np.ndarray
+    terms: np.ndarray
+    state: np.ndarray
+    code: np.ndarray
+    truncated: np.ndarray
+
 
 WIND_CHOICES = ("turbulence_model", "intensity", "steady_speed_m_s", "direction_from_deg")
 """Columns of a randomized wind choice (``tvc_gym.envs.sampling.ParameterSampler.draw``)."""
@@ -199,9 +212,10 @@ class Engine:
             "task": self.task, "steps": self.steps, "settings": self._settings,
             "columns": self.layout.columns, "bounds": self._bounds, "features": self._features,
             "truth": self._truth, "obs": self.obs, "terms": self.terms, "reward": self.reward,
-            "code": self.code, "truncated": self.truncated,
+            "code": self.code, "truncated": self.truncated, **self._own_outputs(),
         }  # fmt: skip
         self._ws = workspace.build(values)
+        self._copying = False
         self._ws_owned = self._owned_arrays()
 
     # -- seeding and resets -----------------------------------------------------------------
@@ -313,8 +327,14 @@ class Engine:
 
     # -- stepping -----------------------------------------------------------------------------
 
-    def step(self, actions: np.ndarray) -> None:
+    def step(self, actions: np.ndarray, outputs: StepOutputs | None = None) -> None:
         """Advance every row one control step with (N, A) actions; outputs in the arrays.
+
+        Args:
+            actions: (N, A) actions.
+            outputs: optional fresh arrays (``new_outputs``) that also receive the step's
+                observations, rewards, reward terms, states, termination codes and truncation
+                flags (before any reset).
 
         Raises:
             ValueError: wrong shape, or a NaN/inf action (naming the env and the action).
@@ -325,12 +345,34 @@ class Engine:
                 f"actions must have shape {self.clipped.shape} "
                 f"({', '.join(self.action_names)}), got {np.shape(actions)}"
             )
-        self.advance(a)
+        self.advance(a, outputs)
 
-    def advance(self, actions: np.ndarray) -> None:
+    def new_outputs(self) -> StepOutputs:
+        """Uninitialised arrays for ``step(actions, outputs)``, shaped as the engine's own."""
+        return StepOutputs(
+            np.empty_like(self.obs), np.empty_like(self.reward), np.empty_like(self.terms),
+            np.empty_like(self.sim.state), np.empty_like(self.code),
+            np.empty_like(self.truncated),
+        )  # fmt: skip
+
+    def _own_outputs(self) -> dict[str, object]:
+        """The workspace's ``out_*`` fields when the step copies nothing: the engine's arrays."""
+        return {
+            "copy_out": False, "out_obs": self.obs, "out_reward": self.reward,
+            "out_terms": self.terms, "out_state": self.sim.state, "out_code": self.code,
+            "out_truncated": self.truncated,
+        }  # fmt: skip
+
+    def advance(self, actions: np.ndarray, outputs: StepOutputs | None = None) -> None:
         """``step`` with (N, A) actions already C-contiguous float64 of the right shape."""
         if not self._all_reset:
             raise RuntimeError("every row must be reset before the first step")
+        if outputs is not None:
+            set_outputs(self._ws, True, *outputs)
+            self._copying = True
+        elif self._copying:
+            set_outputs(self._ws, *self._own_outputs().values())
+            self._copying = False
         result = engine_step(self._ws, actions)
         if result != OK:
             if result >= 0:

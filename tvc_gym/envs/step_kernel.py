@@ -57,6 +57,21 @@ def _measured_row(i, estimated, raw, estimate, m):
             m[i, lay.M_OMEGA + k] = estimate[i, 7 + k]
 
 
+@jit
+def _copy_row(i, obs, reward, terms, state, code, truncated, out_obs, out_reward, out_terms,
+              out_state, out_code, out_truncated):  # fmt: skip
+    """Row i of the step's outputs into the ``out_*`` arrays."""
+    for j in range(obs.shape[1]):
+        out_obs[i, j] = obs[i, j]
+    for j in range(terms.shape[1]):
+        out_terms[i, j] = terms[i, j]
+    for j in range(state.shape[1]):
+        out_state[i, j] = state[i, j]
+    out_reward[i] = reward[i]
+    out_code[i] = code[i]
+    out_truncated[i] = truncated[i]
+
+
 def _vehicles(
     has_wind, source, state, commands, params, alpha, mach, table, coeffs, delays, buffers,
     heads, wind, gust, gravity, dt, substeps, rigid_substeps, integrator, scratch, trace,
@@ -64,13 +79,17 @@ def _vehicles(
     sensor_dyn, sensor_clock, sensor_lines, sensor_streams, force, angular_accel, raw,
     est_params, est_state, est_cov, est_work, est_vec, est_ready, control_dt, estimate,
     measured, clipped, previous, reference, task, steps, settings, columns, bounds, features,
-    truth, obs, terms, reward, code, truncated,
+    truth, obs, terms, reward, code, truncated, copy_out, out_obs, out_reward, out_terms,
+    out_state, out_code, out_truncated,
 ):  # fmt: skip
     """Wind, physics, sensors, AHRS and observation of every vehicle (module docstring).
 
-    The arguments are the ``workspace`` fields of the same names (``_arguments``). Compiled
-    twice from this one source, without reference counting (``physics._jit``; nothing here
-    allocates): ``_vehicles_serial`` (``prange`` is ``range`` there) and ``_vehicles_parallel``.
+    The arguments are the ``workspace`` fields of the same names (``_arguments``). With
+    ``copy_out``, each vehicle's observation, reward, reward terms, state, termination code and
+    truncation flag are also copied into the ``out_*`` arrays (a caller's fresh arrays,
+    ``set_outputs``) while its rows are in cache. Compiled twice from this one source, without
+    reference counting (``physics._jit``; nothing here allocates): ``_vehicles_serial``
+    (``prange`` is ``range`` there) and ``_vehicles_parallel``.
 
     Returns:
         How many vehicles' turbulence filters are on their coarse-step guard.
@@ -109,6 +128,9 @@ def _vehicles(
             diverged, settings, columns, bounds, features, truth, obs, terms, reward, code,
             truncated,
         )  # fmt: skip
+        if copy_out:
+            _copy_row(i, obs, reward, terms, state, code, truncated, out_obs, out_reward,
+                      out_terms, out_state, out_code, out_truncated)  # fmt: skip
     guarded = 0
     if has_wind:
         for i in range(state.shape[0]):
@@ -141,13 +163,17 @@ def _arguments(ws):
         ws.est_state, ws.est_cov, ws.est_work, ws.est_vec, ws.est_ready, ws.control_dt,
         ws.estimate, ws.measured, ws.clipped, ws.previous, ws.reference, ws.task, ws.steps,
         ws.settings, ws.columns, ws.bounds, ws.features, ws.truth, ws.obs, ws.terms, ws.reward,
-        ws.code, ws.truncated,
+        ws.code, ws.truncated, ws.copy_out, ws.out_obs, ws.out_reward, ws.out_terms,
+        ws.out_state, ws.out_code, ws.out_truncated,
     )  # fmt: skip
 
 
 @jit
 def engine_step(ws, actions):
     """One control step of every row of ``ws`` with (N, A) float64 ``actions``.
+
+    With ``ws.copy_out`` (``set_outputs``), each row's observation, reward, reward terms,
+    state, termination code and truncation flag are also written into the ``ws.out_*`` arrays.
 
     Returns:
         The flat index ``i * A + j`` of the first non-finite action (nothing advanced), else
@@ -165,6 +191,24 @@ def engine_step(ws, actions):
     else:
         guarded = _vehicles_serial(*_arguments(ws))
     return WIND_GUARDED if guarded > 0 else OK
+
+
+@jit
+def set_outputs(ws, copy_out, obs, reward, terms, state, code, truncated):
+    """Point ``ws``'s step outputs (``ws.out_*``) at these arrays; ``copy_out`` turns them on.
+
+    The vector env gives every step fresh arrays of the engine's shapes, which the vehicle loop
+    fills while each row is in cache: that saves a serial copy of every output after the step.
+    A separate call, not arguments of ``engine_step``: that kernel stays the only caller of the
+    vehicle loops (one compiled entry point; docs/architecture.md, "The env step").
+    """
+    ws.copy_out = copy_out
+    ws.out_obs = obs
+    ws.out_reward = reward
+    ws.out_terms = terms
+    ws.out_state = state
+    ws.out_code = code
+    ws.out_truncated = truncated
 
 
 @jit

@@ -37,6 +37,12 @@ def _put(infos: dict, key: str, values: np.ndarray, mask: np.ndarray) -> None:
     infos[f"_{key}"] = mask
 
 
+def _frozen(mask: np.ndarray) -> np.ndarray:
+    """``mask`` made read-only (one mask array is shared by the keys of an infos dict)."""
+    mask.flags.writeable = False
+    return mask
+
+
 def _masked(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """``values`` where ``mask``, zeros (or None for object arrays) elsewhere."""
     if values.dtype == object:
@@ -81,7 +87,7 @@ class TvcVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.render_mode = None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.engine.control_dt_s)}
-        self._all = np.ones(self.num_envs, dtype=np.bool_)
+        self._all = _frozen(np.ones(self.num_envs, dtype=np.bool_))
 
     @property
     def control_dt_s(self) -> float:
@@ -128,49 +134,55 @@ class TvcVectorEnv(VectorEnv):
         return engine.obs.copy(), infos
 
     def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-        """Step every sub-env; finished ones are reset in the same call (module docstring)."""
+        """Step every sub-env; finished ones are reset in the same call (module docstring).
+
+        The returned arrays are fresh every step (the engine's kernel writes them); the ``_key``
+        masks of the infos are read-only arrays shared by the keys of one step.
+        """
         engine = self.engine
-        engine.step(actions)
-        terminated = engine.code != 0
-        truncated = engine.truncated.copy()
+        out = engine.new_outputs()
+        engine.step(actions, out)
+        terminated = out.code != 0
+        truncated = out.truncated
         done = terminated | truncated
-        rewards = engine.reward.copy()
-        step_info = self._step_infos()
+        step_info = self._step_infos(out)
         infos: dict[str, Any] = {}
         if not done.any():
             for key, value in step_info.items():
-                _put(infos, key, value, self._all.copy())
-            return engine.obs.copy(), rewards, terminated, truncated, infos
+                _put(infos, key, value, self._all)
+            return out.obs, out.reward, terminated, truncated, infos
         rows = np.flatnonzero(done).astype(np.int64)
         final_obs = np.full(self.num_envs, None, dtype=object)
         for i in rows:
-            final_obs[i] = engine.obs[i].copy()
-        _put(infos, "final_obs", final_obs, done.copy())
+            final_obs[i] = out.obs[i].copy()
+        done_mask = _frozen(done)
+        _put(infos, "final_obs", final_obs, done_mask)
         final_info: dict[str, Any] = {}
         for key, value in step_info.items():
-            _put(final_info, key, _masked(value, done), done.copy())
-        _put(infos, "final_info", final_info, done.copy())
+            _put(final_info, key, _masked(value, done), done_mask)
+        _put(infos, "final_info", final_info, done_mask)
         engine.reset_rows(rows)
         going = ~done
         if going.any():
+            going_mask = _frozen(going)
             for key, value in step_info.items():
                 if key not in ("state", "time_s"):
-                    _put(infos, key, _masked(value, going), going.copy())
-        _put(infos, "state", engine.sim.state.copy(), self._all.copy())
-        times = engine.time_s().astype(np.float64)
-        _put(infos, "time_s", times, self._all.copy())
-        _put(infos, "episode", self._episode_infos(rows), done.copy())
-        return engine.obs.copy(), rewards, terminated, truncated, infos
+                    _put(infos, key, _masked(value, going), going_mask)
+        out.obs[rows] = engine.obs[rows]  # the new episodes' first observations
+        out.state[rows] = engine.sim.state[rows]  # the other rows are unchanged since the step
+        _put(infos, "state", out.state, self._all)
+        _put(infos, "time_s", engine.time_s().astype(np.float64), self._all)
+        _put(infos, "episode", self._episode_infos(rows), done_mask)
+        return out.obs, out.reward, terminated, truncated, infos
 
-    def _step_infos(self) -> dict[str, np.ndarray]:
-        engine = self.engine
-        terms = engine.terms.copy()  # one copy; each term a column of it
-        out = {key: terms[:, k] for k, key in enumerate(REWARD_KEYS)}
-        out["state"] = engine.sim.state.copy()
-        out["time_s"] = engine.time_s().astype(np.float64)
-        out["termination_code"] = engine.code.copy()
-        out["termination_reason"] = REASON_ARRAY[engine.code]
-        return out
+    def _step_infos(self, out) -> dict[str, Any]:
+        """The step's infos from its output arrays (views of them where they are not reused)."""
+        infos: dict[str, Any] = {key: out.terms[:, k] for k, key in enumerate(REWARD_KEYS)}
+        infos["state"] = out.state
+        infos["time_s"] = self.engine.time_s().astype(np.float64)
+        infos["termination_code"] = out.code
+        infos["termination_reason"] = REASON_ARRAY[out.code]
+        return infos
 
     def _episode_infos(self, rows: np.ndarray) -> dict[str, Any]:
         """``info["episode"]`` of ``rows``, batched as gymnasium batches single-env infos."""

@@ -45,6 +45,8 @@ FIELDS = (
     # observation, reward, termination (tvc_gym.envs.kernels.observe_rows)
     "measured", "previous", "reference", "task", "steps", "settings", "columns", "bounds",
     "features", "truth", "obs", "terms", "reward", "code", "truncated",
+    # per-step copies of the outputs (tvc_gym.envs.step_kernel.set_outputs)
+    "copy_out", "out_obs", "out_reward", "out_terms", "out_state", "out_code", "out_truncated",
 )  # fmt: skip
 """Every field of the handle, in constructor order."""
 

@@ -130,8 +130,11 @@ def grid_interval(grid, x):
         return 0, 0.0
     if x >= last:
         return n - 2, 1.0
-    # Guess the cell as if the grid were uniform (exact for uniform grids, O(1)), then walk.
-    i = int((x - first) / (last - first) * (n - 1))
+    # Guess the cell as if the grid were uniform (exact for uniform grids, O(1)), then walk. The
+    # scale depends on the grid only, so its division runs beside the chain from x, which has a
+    # multiplication (the walk makes the index exact whatever the guess's rounding).
+    scale = (n - 1) / (last - first)
+    i = int((x - first) * scale)
     i = min(max(i, 0), n - 2)
     while i > 0 and grid[i] > x:
         i -= 1
