@@ -125,6 +125,26 @@ def test_partial_reset_leaves_the_others_running():
             np.testing.assert_array_equal(got[1], new[0])
 
 
+def test_default_reset_restores_the_record_after_other_configurations():
+    """A reset without configs or noise scale gives the constructor's record (byte for byte) and
+    the same samples as a fresh suite, after the row ran a scaled and a different config."""
+    suite = SensorSuite(None, 2, DT)
+    default = suite.params.copy()
+    slow = SensorsConfig(imu=ImuConfig(accel=AccelConfig(latency_samples=4)))
+    suite.reset([5, 6], configs=[slow, slow], noise_scale=[3.0, 0.5])
+    assert not np.array_equal(suite.params.view(np.uint8), default.view(np.uint8))
+    suite.reset([7], indices=[1])
+    assert suite.params[1].tobytes() == default[1].tobytes()
+    assert suite.params[0].tobytes() != default[0].tobytes()  # the other row keeps its own
+    fresh = SensorSuite(None, 1, DT)
+    fresh.reset([7])
+    x = make_state(2, NOSE_UP, omega=(0.1, 0.2, 0.3))
+    for _ in range(6):
+        got, want = measure(suite, x), measure(fresh, x[:1])
+        np.testing.assert_array_equal(got.gyro_rad_s[1], want.gyro_rad_s[0])
+        np.testing.assert_array_equal(got.static_pressure_pa[1], want.static_pressure_pa[0])
+
+
 def test_describe_is_json_and_replays():
     suite = SensorSuite(None, 2, DT)
     suite.reset([21, 22])

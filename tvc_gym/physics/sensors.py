@@ -345,17 +345,23 @@ class SensorSuite:
                     f"noise_scale must be {k} finite factors >= 0, got {noise_scale!r}"
                 )
         streams = seed_streams(seeds, "sensors", NUM_STREAMS)
-        if configs is None:
-            packed = np.repeat(self._default_record, k)
-        else:  # validate all before changing anything
-            packed = np.zeros(k, dtype=SENSOR_PARAMS_DTYPE)
-            for j in range(k):
-                pack_one(packed[j], configs[j], self.control_dt_s)
-        if noise_scale is not None:
-            for name in WHITE_NOISE_FIELDS:
-                column = packed[name]
-                column *= scale.reshape((k,) + (1,) * (column.ndim - 1))
-        self.params[rows] = packed
+        if configs is None and noise_scale is None:
+            # The constructor's record as raw bytes: a structured-array assignment copies field
+            # by field (~9 us for one row here, a fifth of an env reset; this is ~1 us).
+            raw = self.params.view(np.uint8).reshape(self.num_vehicles, -1)
+            raw[rows] = self._default_record.view(np.uint8)
+        else:
+            if configs is None:
+                packed = np.repeat(self._default_record, k)
+            else:  # validate all before changing anything
+                packed = np.zeros(k, dtype=SENSOR_PARAMS_DTYPE)
+                for j in range(k):
+                    pack_one(packed[j], configs[j], self.control_dt_s)
+            if noise_scale is not None:
+                for name in WHITE_NOISE_FIELDS:
+                    column = packed[name]
+                    column *= scale.reshape((k,) + (1,) * (column.ndim - 1))
+            self.params[rows] = packed
         self._noise_scale[rows] = scale
         for j, i in enumerate(rows.tolist()):
             self._configs[i] = self.config if configs is None else configs[j]
