@@ -172,6 +172,10 @@ def test_bad_use_is_reported():
         measure(suite, make_state(3))
     with pytest.raises(ValueError, match="num_vehicles"):
         SensorSuite(None, 0, DT)
+    for bad, rule in (([2], r"in \[0, 2\)"), ([-1], r"in \[0, 2\)"), ([0, 2], r"in \[0, 2\)"),
+                      ([1, 1], "distinct"), ([0.5], "integers"), ([[0]], "integers")):  # fmt: skip
+        with pytest.raises(ValueError, match=rule):
+            suite.reset([3] * len(bad), indices=bad)
 
 
 def test_config_validation_and_provenance():

@@ -263,7 +263,11 @@ def vehicle_rows(indices, num_vehicles: int) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     if rows.ndim != 1 or rows.dtype.kind not in "iu":
         raise ValueError(f"indices must be distinct integers, got {indices!r}")
-    if rows.size > 1 and len(np.unique(rows)) != len(rows):
+    if rows.size == 1:  # one row (every single-env reset): no reductions
+        if not 0 <= int(rows[0]) < num_vehicles:
+            raise ValueError(f"indices must be in [0, {num_vehicles}), got {indices!r}")
+        return rows.astype(np.int64, copy=False)
+    if len(np.unique(rows)) != len(rows):
         raise ValueError(f"indices must be distinct integers, got {indices!r}")
     if rows.min() < 0 or rows.max() >= num_vehicles:
         raise ValueError(f"indices must be in [0, {num_vehicles}), got {indices!r}")
