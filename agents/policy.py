@@ -2,9 +2,12 @@
 
 ``scripts/train.py`` saves a model as ``<dir>/model.zip`` with ``<dir>/vecnormalize.pkl`` (the
 observation normalization statistics of ``VecNormalize``, frozen at save time) and
-``<dir>/model.json`` (algorithm, env id, observation size). ``load_policy`` reads all three and
-returns a ``NormalizedPolicy`` whose ``act`` normalizes the raw env observations exactly as during
-training, then calls ``predict(deterministic=True)``.
+``<dir>/model.json`` (algorithm, env id, observation size, and the observation source and
+fields it was trained on). ``load_policy`` reads all three and returns a ``NormalizedPolicy``
+whose ``act`` normalizes the raw env observations exactly as during training, then calls
+``predict(deterministic=True)``. A model trained on fewer fields than the env observes (the SAC
+recipe leaves out ``previous_action``) is fed its own fields, picked by name from the env's
+layout, so every model flies the benchmark's default env.
 
 >>> import gymnasium as gym, tvc_gym
 >>> from agents.policy import load_policy
@@ -76,13 +79,19 @@ class NormalizedPolicy(PolicyController):
         deterministic: Passed to ``predict``.
     """
 
-    def __init__(self, policy: Any, normalizer: Any | None = None, deterministic: bool = True):
+    def __init__(
+        self, policy: Any, normalizer: Any | None = None, deterministic: bool = True,
+        columns: np.ndarray | None = None,
+    ) -> None:  # fmt: skip
         super().__init__(policy, deterministic)
         self.normalizer = normalizer
+        self.columns = columns
 
     def act(self, observation: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
-        """(N, A) actions in [-1, 1] for raw (N, D) observations."""
+        """(N, A) actions in [-1, 1] for raw (N, D) observations (``columns`` of them, if set)."""
         obs = np.asarray(observation, dtype=np.float32)
+        if self.columns is not None:
+            obs = obs[:, self.columns]
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs)
         return super().act(obs, info)
@@ -113,8 +122,12 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
         with stats.open("rb") as stream:
             normalizer = pickle.load(stream)  # a VecNormalize without its venv
         normalizer.training = False
+    columns = None
     if env is not None:
+        columns = _model_columns(path, env)
         obs_shape = tuple(env.single_observation_space.shape)
+        if columns is not None:
+            obs_shape = (columns.size,)
         act_shape = tuple(env.single_action_space.shape)
         if tuple(model.observation_space.shape) != obs_shape:
             raise ValueError(
@@ -125,4 +138,38 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
             raise ValueError(
                 f"{path}: the model acts {model.action_space.shape}, the env {act_shape}"
             )
-    return NormalizedPolicy(model, normalizer)
+    return NormalizedPolicy(model, normalizer, columns=columns)
+
+
+def _model_columns(path: Path, env: Any) -> np.ndarray | None:
+    """Where the model's observation fields sit in the env's observation (None: as they are).
+
+    From ``model.json``'s ``observation`` record (older files have none: the env's layout is
+    taken as the model's, and only the sizes are checked).
+
+    Raises:
+        ValueError: If the env observes through another source, or lacks one of the fields.
+    """
+    meta = path.with_name(METADATA_FILE)
+    record = json.loads(meta.read_text()).get("observation") if meta.is_file() else None
+    inner = getattr(env, "unwrapped", env)
+    layout, config = getattr(inner, "observation_layout", None), getattr(inner, "config", None)
+    if record is None or layout is None or config is None:
+        return None
+    source = config.observation.source
+    if record["source"] != source:
+        raise ValueError(
+            f"{path}: the model was trained on the {record['source']!r} observation source, "
+            f"the env observes through {source!r}"
+        )
+    fields = list(record["fields"])
+    if fields == list(layout.names):
+        return None
+    missing = [name for name in fields if name not in layout.names]
+    if missing:
+        raise ValueError(
+            f"{path}: the model observes {fields}; the env lacks {missing} "
+            f"(it observes {list(layout.names)})"
+        )
+    slices = layout.slices
+    return np.concatenate([np.arange(slices[n].start, slices[n].stop) for n in fields])

@@ -116,6 +116,57 @@ def test_off_policy_algorithms(tmp_path, algorithm):
     assert (out / "checkpoints").glob("step_*/replay_buffer.pkl")
 
 
+FEWER_FIELDS = [
+    "attitude_error_rad",
+    "omega_body_rad_s",
+    "q_body_to_ned",
+    "reference_rad",
+    "airspeed_error_m_s",
+    "altitude_error_m",
+]  # the defaults less previous_action
+
+
+def test_model_trained_on_fewer_fields_flies_the_default_env(tmp_path):
+    """``model.json`` records the observation source and fields; ``load_policy`` feeds the model
+    those fields, by name, from an env that observes more: the same actions as on its own env.
+    Another source, or a missing field, is a clear error."""
+    import gymnasium as gym
+    import numpy as np
+
+    from agents.policy import load_policy
+
+    params = {"learning_starts": 64, "batch_size": 32, "buffer_size": 1000}
+    env = {**TINY["env"], "overrides": {"observation": {"fields": FEWER_FIELDS}}}
+    recipe = _recipe(tmp_path, algorithm="sac", total_steps=256, hyperparameters=params, env=env,
+                     evaluation={"every_steps": 0}, checkpoints={"every_steps": 0})  # fmt: skip
+    out = tmp_path / "fewer"
+    assert train(["--config", str(recipe), "--out", str(out), "--no-progress"]) == 0
+    model = out / "final" / "model.zip"
+    record = json.loads((out / "final" / "model.json").read_text())["observation"]
+    assert record == {"source": "estimated", "fields": FEWER_FIELDS}
+    own = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=3, overrides=env["overrides"])
+    default = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=3)
+    (obs_own, _), (obs_default, _) = own.reset(seed=4), default.reset(seed=4)
+    assert obs_default.shape[1] == obs_own.shape[1] + 4  # previous_action
+    a_own = load_policy(model, own).act(obs_own)
+    a_default = load_policy(model, default).act(obs_default)
+    # The same inputs (the projection is exact); torch's float32 kernels may round the last bit
+    # differently for differently aligned input buffers.
+    assert a_own.shape == (3, 4)
+    np.testing.assert_allclose(a_default, a_own, rtol=0.0, atol=1e-6)
+    true = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=1,
+                        overrides={"observation": {"source": "true"}})  # fmt: skip
+    with pytest.raises(ValueError, match="'estimated' observation source, the env observes"):
+        load_policy(model, true)
+    lacking = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=1,
+                           overrides={"observation": {"fields": FEWER_FIELDS[:-1]}})  # fmt: skip
+    with pytest.raises(ValueError, match=r"lacks \['altitude_error_m'\]"):
+        load_policy(model, lacking)
+    doc = tmp_path / "r.json"
+    assert evaluate(["--agents", f"fewer={model}", "--episodes", "2", "--json", str(doc),
+                     "--quiet"]) == 0  # fmt: skip
+
+
 def test_bad_recipes(tmp_path, capsys):
     with pytest.raises(ConfigError) as info:
         parse_train_config({**TINY, "algorithm": "sac", "hyperparameters": {"n_epochs": 3}})

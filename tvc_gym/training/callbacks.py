@@ -34,6 +34,7 @@ __all__ = [
     "EvaluationCallback",
     "ProgressCallback",
     "is_better",
+    "observation_metadata",
     "save_model_dir",
 ]
 
@@ -44,8 +45,27 @@ CSV_COLUMNS = (
 """Columns of ``metrics.csv`` (one row per evaluation)."""
 
 
-def save_model_dir(directory: Path, model: Any, algorithm: str, env_id: str, **extra: Any):
-    """Save ``model.zip``, ``vecnormalize.pkl`` and ``model.json`` into ``directory``."""
+def observation_metadata(env: Any) -> dict[str, Any] | None:
+    """``{"source", "fields"}`` of a tvc-gym env's observation (None for other envs).
+
+    Recorded in ``model.json`` so that ``agents.policy.load_policy`` can feed a model the fields
+    it was trained on from an env that observes more (the benchmark's default layout).
+    """
+    inner = getattr(env, "unwrapped", env)
+    layout, config = getattr(inner, "observation_layout", None), getattr(inner, "config", None)
+    if layout is None or config is None:
+        return None
+    return {"source": config.observation.source, "fields": list(layout.names)}
+
+
+def save_model_dir(
+    directory: Path, model: Any, algorithm: str, env_id: str,
+    observation: dict[str, Any] | None = None, **extra: Any,
+) -> None:  # fmt: skip
+    """Save ``model.zip``, ``vecnormalize.pkl`` and ``model.json`` into ``directory``.
+
+    ``observation`` (``observation_metadata`` of the training env) goes into ``model.json``.
+    """
     directory.mkdir(parents=True, exist_ok=True)
     model.save(directory / "model.zip")
     venv = model.get_env()
@@ -55,6 +75,8 @@ def save_model_dir(directory: Path, model: Any, algorithm: str, env_id: str, **e
         "algorithm": algorithm, "env": env_id, "timesteps": int(model.num_timesteps),
         "observation_shape": list(model.observation_space.shape), **extra,
     }  # fmt: skip
+    if observation is not None:
+        meta["observation"] = observation
     (directory / "model.json").write_text(json.dumps(meta, indent=2) + "\n")
 
 
@@ -129,6 +151,7 @@ class EvaluationCallback(BaseCallback):
         self.seed = int(seed)
         self.algorithm = algorithm
         self.env_id = env_id
+        self.observation = observation_metadata(eval_env)
         self.record_every = int(record_every)
         self.record_episodes = int(record_episodes)
         self.best_return = float(best_return)
@@ -177,7 +200,7 @@ class EvaluationCallback(BaseCallback):
             self.best_failure_rate = failure_rate
             save_model_dir(
                 self.run_dir / "best", self.model, self.algorithm, self.env_id,
-                eval_return_mean=mean_return, eval_failure_rate=failure_rate,
+                self.observation, eval_return_mean=mean_return, eval_failure_rate=failure_rate,
             )  # fmt: skip
         if hook is not None:
             from tvc_gym.benchmark.recording import save_recordings

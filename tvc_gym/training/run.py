@@ -138,11 +138,15 @@ def _run(
         and (not evaluation.last or evaluation.last["timesteps"] != model.num_timesteps)
     ):
         evaluation.evaluate()  # a final evaluation, so best/ and metrics.csv see the end
-    save_model_dir(run_dir / "final", model, config.algorithm, config.env.id)
+    save_model_dir(
+        run_dir / "final", model, config.algorithm, config.env.id, evaluation.observation
+    )
     checkpoint.model = model
     checkpoint.save("final")
     if not (run_dir / "best" / "model.zip").is_file():
-        save_model_dir(run_dir / "best", model, config.algorithm, config.env.id)
+        save_model_dir(
+            run_dir / "best", model, config.algorithm, config.env.id, evaluation.observation
+        )
     done = model.num_timesteps - steps_before
     summary = {
         "timesteps": int(model.num_timesteps),
