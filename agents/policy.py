@@ -150,26 +150,26 @@ def _model_columns(path: Path, env: Any) -> np.ndarray | None:
     Raises:
         ValueError: If the env observes through another source, or lacks one of the fields.
     """
+    from tvc_gym.training.callbacks import observation_metadata
+
     meta = path.with_name(METADATA_FILE)
     record = json.loads(meta.read_text()).get("observation") if meta.is_file() else None
-    inner = getattr(env, "unwrapped", env)
-    layout, config = getattr(inner, "observation_layout", None), getattr(inner, "config", None)
-    if record is None or layout is None or config is None:
+    observed = observation_metadata(env)
+    if record is None or observed is None:
         return None
-    source = config.observation.source
-    if record["source"] != source:
+    if record["source"] != observed["source"]:
         raise ValueError(
             f"{path}: the model was trained on the {record['source']!r} observation source, "
-            f"the env observes through {source!r}"
+            f"the env observes through {observed['source']!r}"
         )
     fields = list(record["fields"])
-    if fields == list(layout.names):
+    if fields == observed["fields"]:
         return None
-    missing = [name for name in fields if name not in layout.names]
+    missing = [name for name in fields if name not in observed["fields"]]
     if missing:
         raise ValueError(
             f"{path}: the model observes {fields}; the env lacks {missing} "
-            f"(it observes {list(layout.names)})"
+            f"(it observes {observed['fields']})"
         )
-    slices = layout.slices
+    slices = getattr(env, "unwrapped", env).observation_layout.slices
     return np.concatenate([np.arange(slices[n].start, slices[n].stop) for n in fields])
