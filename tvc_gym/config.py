@@ -70,8 +70,7 @@ MixGain = Annotated[float, Strict(), Field(ge=-10.0, le=10.0)]  # [-]
 MixRow = tuple[MixGain, MixGain, MixGain]
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 def _check(*checks: tuple[bool, str, str, str, Any]) -> None:

@@ -61,8 +61,7 @@ Weight = Annotated[float, Strict(), Field(ge=0.0, le=1000.0)]
 Range = tuple[NonNegative, NonNegative]
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 def _ordered(low: float, high: float, key: str) -> None:

@@ -58,8 +58,7 @@ _RATE_DOC = "[Hz] sample rate; null: every control step. control rate / rate mus
 _LATENCY_DOC = "[samples] transport delay, in samples of this sensor"
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 def _derived(convert, doc: str) -> cached_property:

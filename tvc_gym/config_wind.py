@@ -58,8 +58,7 @@ Sigma = Annotated[float, Strict(), Field(ge=0.0, le=50.0)]  # [m/s]
 Length = Annotated[float, Strict(), Field(gt=0.0, le=1e5)]  # [m]
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 class SteadyWindConfig(_Frozen):

@@ -58,8 +58,7 @@ _GIMBAL = (sx.SERVO_GIMBAL_PITCH, sx.SERVO_GIMBAL_YAW)
 _CANARDS = tuple(range(sx.SERVO_CANARD0, sx.SERVO_CANARD0 + sx.NUM_CANARDS))
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 _NEEDS = {

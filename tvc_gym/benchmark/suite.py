@@ -53,8 +53,7 @@ WIND_STEADY_M_S = {"none": 0.0, "light": 2.0, "moderate": 4.0, "severe": 6.0}
 Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")]
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 class Scenario(_Frozen):

@@ -212,7 +212,8 @@ class Engine:
             "task": self.task, "steps": self.steps, "settings": self._settings,
             "columns": self.layout.columns, "bounds": self._bounds, "features": self._features,
             "truth": self._truth, "obs": self.obs, "terms": self.terms, "reward": self.reward,
-            "code": self.code, "truncated": self.truncated, **self._own_outputs(),
+            "code": self.code, "truncated": self.truncated, "copy_out": False,
+            **{f"out_{name}": a for name, a in self._own_outputs()._asdict().items()},
         }  # fmt: skip
         self._ws = workspace.build(values)
         self._copying = False
@@ -355,13 +356,11 @@ class Engine:
             np.empty_like(self.truncated),
         )  # fmt: skip
 
-    def _own_outputs(self) -> dict[str, object]:
-        """The workspace's ``out_*`` fields when the step copies nothing: the engine's arrays."""
-        return {
-            "copy_out": False, "out_obs": self.obs, "out_reward": self.reward,
-            "out_terms": self.terms, "out_state": self.sim.state, "out_code": self.code,
-            "out_truncated": self.truncated,
-        }  # fmt: skip
+    def _own_outputs(self) -> StepOutputs:
+        """The workspace's ``out_*`` arrays when the step copies nothing: the engine's own."""
+        return StepOutputs(
+            self.obs, self.reward, self.terms, self.sim.state, self.code, self.truncated
+        )
 
     def advance(self, actions: np.ndarray, outputs: StepOutputs | None = None) -> None:
         """``step`` with (N, A) actions already C-contiguous float64 of the right shape."""
@@ -371,7 +370,7 @@ class Engine:
             set_outputs(self._ws, True, *outputs)
             self._copying = True
         elif self._copying:
-            set_outputs(self._ws, *self._own_outputs().values())
+            set_outputs(self._ws, False, *self._own_outputs())
             self._copying = False
         result = engine_step(self._ws, actions)
         if result != OK:

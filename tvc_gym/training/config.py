@@ -36,8 +36,7 @@ Rate = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 Discount = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 
 
-class _Frozen(FrozenModel):
-    """This module's configuration base (``config_base.FrozenModel``)."""
+_Frozen = FrozenModel  # this module's configuration base
 
 
 class EnvSection(_Frozen):

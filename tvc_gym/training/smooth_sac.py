@@ -48,9 +48,7 @@ def spatial_smoothness(actor: Any, observations: Any, sigma: float) -> Any:
     import torch as th
 
     noisy = observations + sigma * th.randn_like(observations)
-    mu = actor(observations, deterministic=True)
-    mu_noisy = actor(noisy, deterministic=True)
-    return th.linalg.vector_norm(mu - mu_noisy, dim=-1).mean()
+    return temporal_smoothness(actor, observations, noisy)  # the same distance, to s + eps
 
 
 def temporal_smoothness(actor: Any, observations: Any, next_observations: Any) -> Any:
