@@ -46,46 +46,6 @@ def _piecewise(a, center, low, high):
 
 
 @jit
-def first_nonfinite(actions):
-    """The flat index ``i * A + j`` of the first NaN or inf in (N, A) ``actions``, else -1."""
-    n, width = actions.shape
-    for i in range(n):
-        for j in range(width):
-            if not math.isfinite(actions[i, j]):
-                return i * width + j
-    return -1
-
-
-@jit
-def map_action_row(i, actions, mode, center, low, high, roll_range, params, commands, clipped):
-    """Row ``i`` of ``map_actions`` (finite actions; the same arguments).
-
-    Indexes the 2-D arrays element by element (no row views), so that the env's vehicle loop,
-    compiled without reference counting, maps each vehicle's action beside its physics.
-    """
-    width = actions.shape[1]
-    for j in range(width):
-        clipped[i, j] = min(1.0, max(-1.0, actions[i, j]))
-    if mode == MODE_DIRECT:
-        for s in range(sx.NUM_SERVOS):
-            commands[i, s] = _piecewise(clipped[i, s], center[i, s], low[i, s], high[i, s])
-        t = sx.CMD_THROTTLE
-        a = clipped[i, A_THROTTLE_DIRECT]
-        commands[i, t] = _piecewise(a, center[i, t], low[i, t], high[i, t])
-        return
-    for g, k in ((sx.SERVO_GIMBAL_PITCH, A_PITCH), (sx.SERVO_GIMBAL_YAW, A_YAW)):
-        commands[i, g] = _piecewise(clipped[i, k], center[i, g], low[i, g], high[i, g])
-    mix = params[i]["canard_mix"]
-    roll = clipped[i, A_ROLL] * roll_range[i]
-    for k in range(sx.NUM_CANARDS):
-        s = sx.SERVO_CANARD0 + k
-        commands[i, s] = min(high[i, s], max(low[i, s], center[i, s] + mix[k, 0] * roll))
-    t = sx.CMD_THROTTLE
-    a = clipped[i, A_THROTTLE_TVC]
-    commands[i, t] = _piecewise(a, center[i, t], low[i, t], high[i, t])
-
-
-@jit
 def map_actions(actions, mode, center, low, high, roll_range, params, commands, clipped):
     """Clip actions and map them to commands, for every vehicle.
 
@@ -104,11 +64,36 @@ def map_actions(actions, mode, center, low, high, roll_range, params, commands, 
         -1 if all actions are finite, else the flat index ``i * A + j`` of the first non-finite
         one (nothing is written then).
     """
-    bad = first_nonfinite(actions)
-    if bad >= 0:
-        return bad
-    for i in range(actions.shape[0]):
-        map_action_row(i, actions, mode, center, low, high, roll_range, params, commands, clipped)
+    n, width = actions.shape
+    for i in range(n):
+        for j in range(width):
+            if not math.isfinite(actions[i, j]):
+                return i * width + j
+    for i in range(n):
+        for j in range(width):
+            clipped[i, j] = min(1.0, max(-1.0, actions[i, j]))
+        a = clipped[i]
+        c = center[i]
+        lo = low[i]
+        hi = high[i]
+        cmd = commands[i]
+        if mode == MODE_DIRECT:
+            for s in range(sx.NUM_SERVOS):
+                cmd[s] = _piecewise(a[s], c[s], lo[s], hi[s])
+            t = sx.CMD_THROTTLE
+            cmd[t] = _piecewise(a[A_THROTTLE_DIRECT], c[t], lo[t], hi[t])
+        else:
+            g = sx.SERVO_GIMBAL_PITCH
+            cmd[g] = _piecewise(a[A_PITCH], c[g], lo[g], hi[g])
+            g = sx.SERVO_GIMBAL_YAW
+            cmd[g] = _piecewise(a[A_YAW], c[g], lo[g], hi[g])
+            mix = params[i]["canard_mix"]
+            roll = a[A_ROLL] * roll_range[i]
+            for k in range(sx.NUM_CANARDS):
+                s = sx.SERVO_CANARD0 + k
+                cmd[s] = min(hi[s], max(lo[s], c[s] + mix[k, 0] * roll))
+            t = sx.CMD_THROTTLE
+            cmd[t] = _piecewise(a[A_THROTTLE_TVC], c[t], lo[t], hi[t])
     return -1
 
 

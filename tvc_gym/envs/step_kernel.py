@@ -6,12 +6,12 @@ standalone objects do one after the other (``map_actions``, ``WindField.advance`
 ``AttitudeEstimator.update``, ``kernels.observe_rows``), calling the same per-vehicle kernels, so
 the env equals the composition of the standalone physics bit for bit (tested).
 
-After a scan that every action is finite (a NaN or inf advances nothing), every stage runs vehicle
-by vehicle (``_vehicles``): one vehicle's action map, wind, physics, sensors, AHRS and observation
-back to back while its arrays are in cache, in one loop over the batch: serial for small batches,
-threaded (``prange``) for large ones (``ws.parallel``). The vehicles are independent, so the order
-changes nothing; one loop instead of one per stage saves the threads' wake-ups and the second pass
-over ~5 kB per vehicle (docs/architecture.md, "The env step").
+After the action map, every stage runs vehicle by vehicle (``_vehicles``): one vehicle's wind,
+physics, sensors, AHRS and observation back to back while its arrays are in cache, in one loop
+over the batch: serial for small batches, threaded (``prange``) for large ones (``ws.parallel``).
+The vehicles are independent, so the order changes nothing; one loop instead of one per stage
+saves the threads' wake-ups and the second pass over ~5 kB per vehicle (docs/architecture.md,
+"The env step").
 """
 
 from __future__ import annotations
@@ -73,21 +73,18 @@ def _copy_row(i, obs, reward, terms, state, code, truncated, out_obs, out_reward
 
 
 def _vehicles(
-    actions, mode, center, low, high, roll_range, last_commands, has_wind, source, state, commands,
-    params, alpha, mach, table, coeffs, delays, buffers, heads, wind, gust, gravity, dt, substeps,
-    rigid_substeps, integrator, scratch, trace, diverged, wind_params, wind_gusts, wind_data,
-    wind_rng, wind_dt, wind_flags, sensor_params, sensor_dyn, sensor_clock, sensor_lines,
-    sensor_streams, force, angular_accel, raw, est_params, est_state, est_cov, est_work, est_vec,
-    est_ready, control_dt, estimate, measured, clipped, previous, reference, task, steps, settings,
-    columns, bounds, features, truth, obs, terms, reward, code, truncated, copy_out, out_obs,
-    out_reward, out_terms, out_state, out_code, out_truncated,
+    has_wind, source, state, commands, params, alpha, mach, table, coeffs, delays, buffers,
+    heads, wind, gust, gravity, dt, substeps, rigid_substeps, integrator, scratch, trace,
+    diverged, wind_params, wind_gusts, wind_data, wind_rng, wind_dt, wind_flags, sensor_params,
+    sensor_dyn, sensor_clock, sensor_lines, sensor_streams, force, angular_accel, raw,
+    est_params, est_state, est_cov, est_work, est_vec, est_ready, control_dt, estimate,
+    measured, clipped, previous, reference, task, steps, settings, columns, bounds, features,
+    truth, obs, terms, reward, code, truncated, copy_out, out_obs, out_reward, out_terms,
+    out_state, out_code, out_truncated,
 ):  # fmt: skip
     """Wind, physics, sensors, AHRS and observation of every vehicle (module docstring).
 
-    ``actions`` are ``engine_step``'s (all finite); the other arguments are the ``workspace``
-    fields of the same names (``_arguments``). Each vehicle's action is mapped to its commands
-    (``actions.map_action_row``) first, in the same loop: a separate pass over the batch took
-    ~8 % of a step at N = 4096, serial (docs/envs.md section 12.1c). With
+    The arguments are the ``workspace`` fields of the same names (``_arguments``). With
     ``copy_out``, each vehicle's observation, reward, reward terms, state, termination code and
     truncation flag are also copied into the ``out_*`` arrays (a caller's fresh arrays,
     ``set_outputs``) while its rows are in cache. Compiled twice from this one source, without
@@ -101,11 +98,6 @@ def _vehicles(
     estimated = source == SOURCE_ESTIMATED
     for k in numba.prange(state.shape[0]):
         i = np.int64(k)  # prange counts in uint64: the same index type in both variants
-        act.map_action_row(
-            i, actions, mode, center, low, high, roll_range, params, commands, clipped
-        )  # fmt: skip
-        for j in range(commands.shape[1]):  # Simulator.step's record of the held commands
-            last_commands[i, j] = commands[i, j]
         if has_wind:  # WindField.advance at the current state
             wind_vehicle(
                 state[i], wind_params[i], wind_gusts[i], wind_data[i], wind_rng, i, wind_dt,
@@ -162,8 +154,7 @@ _vehicles_parallel = jit_parallel_no_refcount(_variant("_vehicles_parallel"))
 def _arguments(ws):
     """``_vehicles``' arguments: the handle's fields, read once (each read is a refcount trip)."""
     return (
-        ws.mode, ws.center, ws.low, ws.high, ws.roll_range, ws.last_commands, ws.has_wind,
-        ws.source, ws.state, ws.commands, ws.params, ws.alpha_grid, ws.mach_grid,
+        ws.has_wind, ws.source, ws.state, ws.commands, ws.params, ws.alpha_grid, ws.mach_grid,
         ws.table, ws.coeffs, ws.delays, ws.buffers, ws.heads, ws.wind, ws.gust, ws.gravity,
         ws.dt, ws.substeps, ws.rigid_substeps, ws.integrator, ws.scratch, ws.trace,
         ws.diverged, ws.wind_params, ws.wind_gusts, ws.wind_data, ws.wind_rng, ws.wind_dt,
@@ -188,13 +179,17 @@ def engine_step(ws, actions):
         The flat index ``i * A + j`` of the first non-finite action (nothing advanced), else
         ``OK`` or ``WIND_GUARDED``.
     """
-    bad = act.first_nonfinite(actions)
+    bad = act.map_actions(
+        actions, ws.mode, ws.center, ws.low, ws.high, ws.roll_range, ws.params, ws.commands,
+        ws.clipped,
+    )  # fmt: skip
     if bad >= 0:
         return bad
+    ws.last_commands[:] = ws.commands  # Simulator.step's record of the held commands
     if ws.parallel:
-        guarded = _vehicles_parallel(actions, *_arguments(ws))
+        guarded = _vehicles_parallel(*_arguments(ws))
     else:
-        guarded = _vehicles_serial(actions, *_arguments(ws))
+        guarded = _vehicles_serial(*_arguments(ws))
     return WIND_GUARDED if guarded > 0 else OK
 
 

@@ -45,12 +45,11 @@ from tvc_gym.physics.propulsion import (
 )
 from tvc_gym.physics.rigid_body import rigid_body_derivative
 from tvc_gym.physics.tvc import (
-    gimbal_cos_sin,
     limit_gimbal,
     misalignment_cos_sin,
     rotate_misaligned,
-    thrust_direction_rate_trig,
-    thrust_direction_trig,
+    thrust_direction,
+    thrust_direction_rate,
     thrust_force_moment_scalar,
 )
 
@@ -74,14 +73,7 @@ H_ROTOR_DOT = 15
 H_ROLL = 16  # effective canard deflections [rad]
 H_PITCH = 17
 H_YAW = 18
-# Memos of the row's last atmosphere and gimbal trigonometry, keyed by their inputs
-# (``update_held_air``, ``set_held_thrust_axis``); read by nothing else.
-H_AIR_ALTITUDE = 19  # [m]: the altitude at which H_RHO, H_SOUND and H_PRESSURE were evaluated
-H_PRESSURE = 20  # [Pa]
-H_TRIG_PITCH = 21  # [rad]: the gimbal angles of the four values that follow
-H_TRIG_YAW = 22
-H_TRIG = 23  # cos t, sin t, cos e, sin e (``tvc.gimbal_cos_sin``)
-NH = 27
+NH = 19
 
 # Rows of the per-vehicle scratch array: RK4 stages k1..k4 (0-3), the stage state (4), and the
 # held inputs at the start (also used by the outputs kernel), midpoint and end of a rigid step.
@@ -220,34 +212,15 @@ def full_derivative(x, held, p, alpha_grid, mach_grid, table, gravity, out):
 
 
 @jit
-def _same(a, b):
-    """``a`` and ``b`` are the same float, the sign of a zero included (NaN is never the same)."""
-    return a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))
-
-
-@jit
 def update_held_air(x, held, wind_ned, gust_rates):
     """Atmosphere and wind at the current altitude, held over the substep.
-
-    The atmosphere is a function of the altitude alone, so the row keeps its last evaluation
-    and the altitude it was made at (``H_AIR_ALTITUDE``): the env's IMU inputs evaluate the
-    force model at the end of a step and the next step starts from that same state, so every
-    step with sensors evaluates the US76 model once, not twice. The memo is used only for the
-    identical altitude (the same float, ``_same``) and a positive speed of sound (a zeroed row
-    is never a hit), so it gives the same numbers bit for bit.
 
     Returns:
         The static pressure [Pa] at that altitude (for derived outputs).
     """
-    altitude = -x[sx.POS_D]
-    if _same(altitude, held[H_AIR_ALTITUDE]) and held[H_SOUND] > 0.0:
-        pressure = held[H_PRESSURE]
-    else:
-        _, pressure, rho, sound, _ = atmosphere_scalar(altitude, False)
-        held[H_RHO] = rho
-        held[H_SOUND] = sound
-        held[H_PRESSURE] = pressure
-        held[H_AIR_ALTITUDE] = altitude
+    _, pressure, rho, sound, _ = atmosphere_scalar(-x[sx.POS_D], False)
+    held[H_RHO] = rho
+    held[H_SOUND] = sound
     held[H_WIND_N] = wind_ned[0]
     held[H_WIND_E] = wind_ned[1]
     held[H_WIND_D] = wind_ned[2]
@@ -265,29 +238,6 @@ def misalignment(p):
 
 
 @jit
-def _gimbal_trig(held, pitch, yaw):
-    """``tvc.gimbal_cos_sin(pitch, yaw)``, through the row's memo (``H_TRIG*``).
-
-    A step's start row has the gimbal angles at which the env's IMU inputs evaluated the force
-    model at the end of the step before (the same samples of the same state), so the memo saves
-    two sine-cosine pairs per step. Used only for identical angles and a stored pair that is not
-    all zero (cos^2 + sin^2 = 1: a zeroed row is never a hit), so the numbers are the same.
-    """
-    o = H_TRIG
-    if (
-        _same(pitch, held[H_TRIG_PITCH])
-        and _same(yaw, held[H_TRIG_YAW])
-        and (held[o] != 0.0 or held[o + 1] != 0.0)
-    ):
-        return held[o], held[o + 1], held[o + 2], held[o + 3]
-    ct, st, ce, se = gimbal_cos_sin(pitch, yaw)
-    held[H_TRIG_PITCH] = pitch
-    held[H_TRIG_YAW] = yaw
-    held[o], held[o + 1], held[o + 2], held[o + 3] = ct, st, ce, se
-    return ct, st, ce, se
-
-
-@jit
 def set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, mis):
     """Thrust direction (with misalignment) and its rate from the achieved gimbal angles.
 
@@ -295,10 +245,9 @@ def set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, mis):
     """
     order = p["gimbal_order"]
     cy, sy, cz, sz = mis
-    ct, st, ce, se = _gimbal_trig(held, pitch, yaw)
-    ux, uy, uz = thrust_direction_trig(ct, st, ce, se, order)
+    ux, uy, uz = thrust_direction(pitch, yaw, order)
     ux, uy, uz = rotate_misaligned(ux, uy, uz, cy, sy, cz, sz)
-    dux, duy, duz = thrust_direction_rate_trig(ct, st, ce, se, pitch_rate, yaw_rate, order)
+    dux, duy, duz = thrust_direction_rate(pitch, yaw, pitch_rate, yaw_rate, order)
     dux, duy, duz = rotate_misaligned(dux, duy, duz, cy, sy, cz, sz)  # linear: exact for du/dt
     held[H_UX] = ux
     held[H_UY] = uy

@@ -49,22 +49,10 @@ def thrust_direction(gimbal_pitch_rad, gimbal_yaw_rad, order):
     Returns:
         (ux, uy, uz) [-], unit vector along the thrust force, body FRD axes.
     """
-    ct, st, ce, se = gimbal_cos_sin(gimbal_pitch_rad, gimbal_yaw_rad)
-    return thrust_direction_trig(ct, st, ce, se, order)
-
-
-@jit
-def gimbal_cos_sin(gimbal_pitch_rad, gimbal_yaw_rad):
-    """(cos t, sin t, cos e, sin e) of the gimbal angles: the ``*_trig`` functions' inputs."""
-    return (
-        math.cos(gimbal_pitch_rad), math.sin(gimbal_pitch_rad), math.cos(gimbal_yaw_rad),
-        math.sin(gimbal_yaw_rad),
-    )  # fmt: skip
-
-
-@jit
-def thrust_direction_trig(ct, st, ce, se, order):
-    """``thrust_direction`` from the angles' cosines and sines (``gimbal_cos_sin``)."""
+    ct = math.cos(gimbal_pitch_rad)
+    st = math.sin(gimbal_pitch_rad)
+    ce = math.cos(gimbal_yaw_rad)
+    se = math.sin(gimbal_yaw_rad)
     if order == GIMBAL_ORDER_YAW_PITCH:
         # u = R_z(-e) R_y(-t) e_x
         return ct * ce, -ct * se, st
@@ -86,13 +74,10 @@ def thrust_direction_rate(gimbal_pitch_rad, gimbal_yaw_rad, pitch_rate, yaw_rate
     Returns:
         (dux, duy, duz) [1/s], du/dt in body axes (relative to the body).
     """
-    ct, st, ce, se = gimbal_cos_sin(gimbal_pitch_rad, gimbal_yaw_rad)
-    return thrust_direction_rate_trig(ct, st, ce, se, pitch_rate, yaw_rate, order)
-
-
-@jit
-def thrust_direction_rate_trig(ct, st, ce, se, pitch_rate, yaw_rate, order):
-    """``thrust_direction_rate`` from the angles' cosines and sines (``gimbal_cos_sin``)."""
+    ct = math.cos(gimbal_pitch_rad)
+    st = math.sin(gimbal_pitch_rad)
+    ce = math.cos(gimbal_yaw_rad)
+    se = math.sin(gimbal_yaw_rad)
     # d(ct ce)/dt is the same for both orders.
     dux = -st * ce * pitch_rate - ct * se * yaw_rate
     if order == GIMBAL_ORDER_YAW_PITCH:
