@@ -12,9 +12,9 @@ Each worker imports ``tvc_gym`` from its checkout (``PYTHONPATH``; the packages 
 interpreter), so build each checkout's numba cache once beforehand (any env step does it), or
 the first round waits for the compilation. Measured:
 
-- ``vector``: ``gym.make_vec`` with ``--num-envs`` vehicles, ``reset(seed=0)`` and 50 steps of
-  pre-sampled uniform random actions (``bench_envs``' protocol); time per env-step;
-- ``single``: ``gym.make``, 2000 random-action steps with ``reset()`` at every episode end.
+- ``vector``: ``gym.make_vec`` with ``--num-envs`` vehicles, 50 steps of pre-sampled random
+  actions after a reset (``bench_envs._vector``); time per env-step;
+- ``single``: ``gym.make``, 2000 random-action steps, resets included (``bench_envs._single``).
 
 ``--threads 1`` runs the vector env's threaded loop on one thread: the per-vehicle cost.
 
@@ -29,39 +29,28 @@ import argparse
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-ID = "TvcGym/AttitudeTracking-v0"
-
 
 def _worker(what: str, source: str, num_envs: int) -> None:
-    """Answer every line on stdin with the time [s] of one run (one line each)."""
+    """Answer every line on stdin with the time [s] per env-step of one run (one line each)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import bench_envs  # its protocols; it imports the checkout's tvc_gym (PYTHONPATH)
     import gymnasium as gym
 
-    import tvc_gym  # noqa: F401 (registers the ids)
-
     overrides = {"observation": {"source": source}}
-    rng = np.random.default_rng(0)
     if what == "vector":
-        env = gym.make_vec(ID, num_envs=num_envs, overrides=overrides)
-        actions = rng.uniform(-1, 1, (50, num_envs, 4)).astype(np.float32)
-        env.reset(seed=0)
-        env.step(actions[0])
+        env = gym.make_vec(bench_envs.ID, num_envs=num_envs, overrides=overrides)
+        run = lambda: bench_envs._vector(env, 50)  # noqa: E731
     else:
-        env = gym.make(ID, overrides=overrides)
-        actions = rng.uniform(-1, 1, (2000, 4)).astype(np.float32)
+        env = gym.make(bench_envs.ID, overrides=overrides)
+        run = lambda: bench_envs._single(env, 2000)[0]  # noqa: E731 (steps/s incl. resets)
+    run()
     print("ready", flush=True)
     for _ in sys.stdin:
-        env.reset(seed=0)
-        start = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if what == "single" and (terminated or truncated):
-                env.reset()
-        print((time.perf_counter() - start) / (actions.shape[0] * num_envs), flush=True)
+        print(1.0 / run(), flush=True)
 
 
 def compare(trees: list[Path], what: str, source: str, num_envs: int, processes: int,
@@ -69,6 +58,7 @@ def compare(trees: list[Path], what: str, source: str, num_envs: int, processes:
     """Per tree (in order; a tree given twice counts twice), its processes' best times per
     env-step [s]."""
     workers = []
+    trees = [tree.resolve() for tree in trees]
     for _ in range(processes):
         for index, tree in enumerate(trees):
             env = dict(os.environ, PYTHONPATH=str(tree))
@@ -114,8 +104,10 @@ def main() -> None:
     if args.worker:
         _worker(args.what, args.source, num_envs)
         return
-    if len(args.trees) < 2 or args.processes < 1 or args.rounds < 1 or num_envs < 1:
-        parser.error("give two or more checkouts, and positive counts")
+    if len(args.trees) < 2:
+        parser.error("give two or more checkouts")
+    if min(args.processes, args.rounds, num_envs, args.threads or 1) < 1:
+        parser.error("--processes, --rounds, --num-envs and --threads must be >= 1")
     for tree in args.trees:
         if not (tree / "tvc_gym" / "__init__.py").is_file():
             parser.error(f"{tree} is not a tvc-gym checkout (no tvc_gym/__init__.py)")

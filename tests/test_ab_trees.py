@@ -32,3 +32,4 @@ def test_refuses_what_is_not_a_checkout(tmp_path):
     assert result.returncode == 2
     assert "is not a tvc-gym checkout" in result.stderr
     assert "two or more checkouts" in run(str(ROOT)).stderr
+    assert "must be >= 1" in run(str(ROOT), str(ROOT), "--rounds", "0").stderr
