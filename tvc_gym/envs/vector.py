@@ -129,7 +129,7 @@ class TvcVectorEnv(VectorEnv):
         engine.reset_rows(rows, replay)
         infos: dict[str, Any] = {}
         _put(infos, "state", _masked(engine.sim.state, mask), mask.copy())
-        _put(infos, "time_s", _masked(engine.time_s().astype(np.float64), mask), mask.copy())
+        _put(infos, "time_s", _masked(engine.time_s(), mask), mask.copy())
         _put(infos, "episode", self._episode_infos(rows), mask.copy())
         return engine.obs.copy(), infos
 
@@ -171,7 +171,7 @@ class TvcVectorEnv(VectorEnv):
         out.obs[rows] = engine.obs[rows]  # the new episodes' first observations
         out.state[rows] = engine.sim.state[rows]  # the other rows are unchanged since the step
         _put(infos, "state", out.state, self._all)
-        _put(infos, "time_s", engine.time_s().astype(np.float64), self._all)
+        _put(infos, "time_s", engine.time_s(), self._all)
         _put(infos, "episode", self._episode_infos(rows), done_mask)
         return out.obs, out.reward, terminated, truncated, infos
 
@@ -179,7 +179,7 @@ class TvcVectorEnv(VectorEnv):
         """The step's infos from its output arrays (views of them where they are not reused)."""
         infos: dict[str, Any] = {key: out.terms[:, k] for k, key in enumerate(REWARD_KEYS)}
         infos["state"] = out.state
-        infos["time_s"] = self.engine.time_s().astype(np.float64)
+        infos["time_s"] = self.engine.time_s()
         infos["termination_code"] = out.code
         infos["termination_reason"] = REASON_ARRAY[out.code]
         return infos
