@@ -104,8 +104,8 @@ def test_reward_terms_sum_exactly_to_the_reward():
 
 def test_vector_step_returns_fresh_arrays_and_read_only_masks():
     """What a step returns is never rewritten by later steps (autoresets included), and the
-    ``_key`` masks, shared by the keys of one infos dict, refuse writes instead of changing
-    their neighbours."""
+    ``_key`` masks, shared by the keys of one infos dict (and the termination reasons of a step
+    where nothing ended, shared by such steps), refuse writes instead of changing others."""
     envs = gym.make_vec("TvcGym/Hover-v0", num_envs=4, overrides=SHORT)
     envs.reset(seed=0)
     rng = np.random.default_rng(5)
@@ -115,10 +115,16 @@ def test_vector_step_returns_fresh_arrays_and_read_only_masks():
         obs, rewards, terminated, truncated, infos = envs.step(rng.uniform(-1, 1, (4, 4)))
         ends += int(np.sum(terminated | truncated))
         arrays = [obs, rewards, terminated, truncated, infos["state"]]
+        if "termination_reason" in infos:  # (absent when every sub-env ended at once)
+            arrays.append(infos["termination_reason"])
         held.append((arrays, [a.copy() for a in arrays]))
         mask = infos["_state"]
         with pytest.raises(ValueError, match="read-only"):
             mask[0] = False
+        if not np.any(terminated | truncated):  # the shared array of "none" refuses writes too
+            assert list(infos["termination_reason"]) == ["none"] * 4
+            with pytest.raises(ValueError, match="read-only"):
+                infos["termination_reason"][0] = "x"
     assert ends >= 4  # autoresets happened in between
     for arrays, copies in held:
         for a, b in zip(arrays, copies, strict=True):

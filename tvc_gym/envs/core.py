@@ -113,7 +113,9 @@ class Engine:
         self._low, self._high, self._roll_range = act.command_limits(self.sim.params)
         self._center = act.zero_center(n)
         width = len(self.action_names)
-        self._commands = np.zeros((n, sx.NU))
+        # The action map writes the simulator's own record of the held commands (what
+        # ``Simulator.step`` would copy there), so the step copies nothing.
+        self._commands = self.sim._commands
         self.clipped = np.zeros((n, width))
         self._previous = np.zeros((n, width))
         self.reference = np.zeros((n, 3, tk.NR))
@@ -191,7 +193,7 @@ class Engine:
             "has_wind": self.wind is not None,
             "mode": self._mode, "center": self._center, "low": self._low, "high": self._high,
             "roll_range": self._roll_range, "commands": self._commands, "clipped": self.clipped,
-            "state": sim.state, "last_commands": sim._commands, "params": sim.params,
+            "state": sim.state, "params": sim.params,
             "alpha_grid": sim._alpha, "mach_grid": sim._mach, "table": sim._table,
             "coeffs": sim._coeffs, "delays": sim._delays, "buffers": sim._buffers,
             "heads": sim._heads, "wind": sim.wind_ned_m_s, "gust": sim.gust_rates_body_rad_s,

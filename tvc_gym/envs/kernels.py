@@ -24,6 +24,7 @@ from tvc_gym.envs.termination import NL, termination_code
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.aero import air_data, airspeed_crossflow
+from tvc_gym.physics.elementary import atan2
 from tvc_gym.physics.frames import (
     euler_zyx_from_quaternion_scalar,
     normalize_quaternion_inplace,
@@ -127,7 +128,7 @@ def _rotation_vector(w, x, y, z):
     s = math.sqrt(x * x + y * y + z * z)
     if s < 1e-12:
         return 2.0 * x, 2.0 * y, 2.0 * z
-    k = 2.0 * math.atan2(s, w) / s
+    k = 2.0 * atan2(s, w) / s
     return k * x, k * y, k * z
 
 

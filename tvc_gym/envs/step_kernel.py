@@ -185,7 +185,6 @@ def engine_step(ws, actions):
     )  # fmt: skip
     if bad >= 0:
         return bad
-    ws.last_commands[:] = ws.commands  # Simulator.step's record of the held commands
     if ws.parallel:
         guarded = _vehicles_parallel(*_arguments(ws))
     else:

@@ -88,6 +88,9 @@ class TvcVectorEnv(VectorEnv):
         self.render_mode = None
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.engine.control_dt_s)}
         self._all = _frozen(np.ones(self.num_envs, dtype=np.bool_))
+        # The step's termination reasons when no sub-env ended (most steps): one shared read-only
+        # array, like the masks (indexing the object array costs 16 us at N = 4096).
+        self._no_reasons = _frozen(REASON_ARRAY[np.zeros(self.num_envs, dtype=np.int64)])
 
     @property
     def control_dt_s(self) -> float:
@@ -137,7 +140,8 @@ class TvcVectorEnv(VectorEnv):
         """Step every sub-env; finished ones are reset in the same call (module docstring).
 
         The returned arrays are fresh every step (the engine's kernel writes them); the ``_key``
-        masks of the infos are read-only arrays shared by the keys of one step.
+        masks of the infos are read-only arrays shared by the keys of one step, and on a step
+        where no sub-env ended ``termination_reason`` is one shared read-only array of "none".
         """
         engine = self.engine
         out = engine.new_outputs()
@@ -181,7 +185,7 @@ class TvcVectorEnv(VectorEnv):
         infos["state"] = out.state
         infos["time_s"] = self.engine.time_s()
         infos["termination_code"] = out.code
-        infos["termination_reason"] = REASON_ARRAY[out.code]
+        infos["termination_reason"] = REASON_ARRAY[out.code] if out.code.any() else self._no_reasons
         return infos
 
     def _episode_infos(self, rows: np.ndarray) -> dict[str, Any]:

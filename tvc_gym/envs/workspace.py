@@ -31,7 +31,7 @@ FIELDS = (
     # action map (tvc_gym.envs.actions.map_actions)
     "mode", "center", "low", "high", "roll_range", "commands", "clipped",
     # simulator (tvc_gym.physics.simulator)
-    "state", "last_commands", "params", "alpha_grid", "mach_grid", "table", "coeffs", "delays",
+    "state", "params", "alpha_grid", "mach_grid", "table", "coeffs", "delays",
     "buffers", "heads", "wind", "gust", "gravity", "dt", "substeps", "rigid_substeps",
     "integrator", "scratch", "trace", "diverged",
     # wind field (tvc_gym.physics.wind)

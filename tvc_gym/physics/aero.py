@@ -38,6 +38,7 @@ from typing import NamedTuple
 import numpy as np
 
 from tvc_gym.physics._jit import jit
+from tvc_gym.physics.elementary import atan2
 from tvc_gym.physics.params import (
     AERO_SCALE_AXIAL,
     AERO_SCALE_CANARD,
@@ -169,7 +170,7 @@ def incidence(u_air, v_air, w_air):
         crossflow vanishes).
     """
     airspeed, cross = airspeed_crossflow(u_air, v_air, w_air)
-    alpha_total = math.atan2(cross, u_air)
+    alpha_total = atan2(cross, u_air)
     if cross > 0.0:
         return airspeed, alpha_total, v_air / cross, w_air / cross
     return airspeed, alpha_total, 0.0, 1.0

@@ -47,6 +47,7 @@ import math
 
 from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.atmosphere import G0
+from tvc_gym.physics.elementary import sin_cos
 from tvc_gym.physics.frames import (
     dcm_body_to_ned_scalar,
     quaternion_from_dcm_scalar,
@@ -86,8 +87,9 @@ def _rotation_quaternion(x, y, z):
         k *= unit
         return w * unit, k * x, k * y, k * z
     angle = math.sqrt(angle2)
-    k = math.sin(0.5 * angle) / angle
-    return math.cos(0.5 * angle), k * x, k * y, k * z
+    sine, cosine = sin_cos(0.5 * angle)
+    k = sine / angle
+    return cosine, k * x, k * y, k * z
 
 
 @jit

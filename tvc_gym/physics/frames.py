@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from tvc_gym.physics._jit import jit
+from tvc_gym.physics.elementary import sin_cos
 
 # ------------------------------------------------------------------------------------------------
 # Scalar kernels.
@@ -181,12 +182,9 @@ def quaternion_from_euler_zyx_scalar(roll, pitch, yaw):
     Returns:
         ``(q0, q1, q2, q3)``, body -> NED.
     """
-    cr = math.cos(0.5 * roll)
-    sr = math.sin(0.5 * roll)
-    cp = math.cos(0.5 * pitch)
-    sp = math.sin(0.5 * pitch)
-    cy = math.cos(0.5 * yaw)
-    sy = math.sin(0.5 * yaw)
+    sr, cr = sin_cos(0.5 * roll)
+    sp, cp = sin_cos(0.5 * pitch)
+    sy, cy = sin_cos(0.5 * yaw)
     return (
         cr * cp * cy + sr * sp * sy,
         sr * cp * cy - cr * sp * sy,

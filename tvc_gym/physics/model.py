@@ -337,9 +337,13 @@ def sample_effectors(x, p, out, k):
 
 @jit
 def _interpolate(trace, row, k0, k1, weight, span):
-    """(value at k0 + weight (k1 - k0), slope over [k0, k1]) of one trace row."""
-    slope = (trace[row, k1] - trace[row, k0]) / span
-    return trace[row, k0] + weight * span * slope, slope
+    """(value at k0 + weight (k1 - k0), slope over [k0, k1]) of one trace row.
+
+    The value does not go through the slope: a caller that uses one of the two pays no
+    division for the other (18 of the 27 divisions of a control step's held rows).
+    """
+    change = trace[row, k1] - trace[row, k0]
+    return trace[row, k0] + weight * change, change / span
 
 
 @jit

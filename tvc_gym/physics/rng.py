@@ -1,4 +1,4 @@
-"""Per-vehicle random streams for the compiled kernels: SplitMix64 with Box-Muller normals.
+"""Per-vehicle random streams for the compiled kernels: SplitMix64 with ziggurat normals.
 
 Why not ``np.random.Generator`` inside the kernels: a batch of N vehicles must reproduce N single
 runs bit for bit (each vehicle its own seed), so every vehicle needs its own stream, and a batched

@@ -165,7 +165,8 @@ def measure_vehicle(
     first = clock[i, C_STARTED] == 0
     count = clock[i, C_COUNT]
     for s in range(NUM_SENSORS):
-        take = count % p["hold_steps"][s] == 0
+        hold = p["hold_steps"][s]
+        take = hold == 1 or count % hold == 0  # (every step by default: no integer division)
         out[i, O_NEW + s] = 1.0 if take else 0.0
         if take:
             delay_push(lines, i, s, first)

@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from tvc_gym.physics._jit import jit
+from tvc_gym.physics.elementary import atan2, sin_cos
 from tvc_gym.physics.params import GIMBAL_LIMIT_CONE, GIMBAL_ORDER_PITCH_YAW, GIMBAL_ORDER_YAW_PITCH
 
 _ORDERS = {"pitch_yaw": GIMBAL_ORDER_PITCH_YAW, "yaw_pitch": GIMBAL_ORDER_YAW_PITCH}
@@ -49,10 +50,8 @@ def thrust_direction(gimbal_pitch_rad, gimbal_yaw_rad, order):
     Returns:
         (ux, uy, uz) [-], unit vector along the thrust force, body FRD axes.
     """
-    ct = math.cos(gimbal_pitch_rad)
-    st = math.sin(gimbal_pitch_rad)
-    ce = math.cos(gimbal_yaw_rad)
-    se = math.sin(gimbal_yaw_rad)
+    st, ct = sin_cos(gimbal_pitch_rad)
+    se, ce = sin_cos(gimbal_yaw_rad)
     if order == GIMBAL_ORDER_YAW_PITCH:
         # u = R_z(-e) R_y(-t) e_x
         return ct * ce, -ct * se, st
@@ -74,10 +73,8 @@ def thrust_direction_rate(gimbal_pitch_rad, gimbal_yaw_rad, pitch_rate, yaw_rate
     Returns:
         (dux, duy, duz) [1/s], du/dt in body axes (relative to the body).
     """
-    ct = math.cos(gimbal_pitch_rad)
-    st = math.sin(gimbal_pitch_rad)
-    ce = math.cos(gimbal_yaw_rad)
-    se = math.sin(gimbal_yaw_rad)
+    st, ct = sin_cos(gimbal_pitch_rad)
+    se, ce = sin_cos(gimbal_yaw_rad)
     # d(ct ce)/dt is the same for both orders.
     dux = -st * ce * pitch_rate - ct * se * yaw_rate
     if order == GIMBAL_ORDER_YAW_PITCH:
@@ -118,7 +115,9 @@ def misalignment_cos_sin(eps_y, eps_z):
     A vehicle's misalignment is fixed, so a caller that rotates several directions (the force
     model's stage rows) computes these once.
     """
-    return math.cos(eps_y), math.sin(eps_y), math.cos(eps_z), math.sin(eps_z)
+    sy, cy = sin_cos(eps_y)
+    sz, cz = sin_cos(eps_z)
+    return cy, sy, cz, sz
 
 
 @jit
@@ -144,11 +143,9 @@ def gimbal_deflection(gimbal_pitch_rad, gimbal_yaw_rad):
     Returns:
         Deflection angle [rad], in [0, pi].
     """
-    ct = math.cos(gimbal_pitch_rad)
-    st = math.sin(gimbal_pitch_rad)
-    ce = math.cos(gimbal_yaw_rad)
-    se = math.sin(gimbal_yaw_rad)
-    return math.atan2(math.sqrt(se * se + st * st * ce * ce), ct * ce)
+    st, ct = sin_cos(gimbal_pitch_rad)
+    se, ce = sin_cos(gimbal_yaw_rad)
+    return atan2(math.sqrt(se * se + st * st * ce * ce), ct * ce)
 
 
 @jit
@@ -197,10 +194,10 @@ def limit_gimbal(gimbal_pitch_rad, gimbal_yaw_rad, shape, limit_rad):
         if f == 0.0:
             break
         # d(delta)/dk = -(d cos(delta)/dk) / sin(delta), cos(delta) = cos(kt) cos(ke)
-        ckt = math.cos(k * t)
-        cke = math.cos(k * e)
-        dc = -t * math.sin(k * t) * cke - e * ckt * math.sin(k * e)
-        sd = math.sin(f + limit_rad)
+        skt, ckt = sin_cos(k * t)
+        ske, cke = sin_cos(k * e)
+        dc = -t * skt * cke - e * ckt * ske
+        sd, _ = sin_cos(f + limit_rad)
         k_new = k + f * sd / dc if dc != 0.0 else 0.5 * (lo + hi)
         if not (lo < k_new < hi):
             k_new = 0.5 * (lo + hi)
