@@ -20,8 +20,12 @@ differ in the last one.
   ``|x| <= pi/4``, the range of gimbal and misalignment angles and of the AHRS's per-step
   rotations; larger arguments and NaN go to ``math.sin`` / ``math.cos`` (their range reduction).
 
-Measured against ``math`` (glibc, correctly rounded in practice) in ``tests/physics/
-test_elementary.py``: at most 1 ulp apart over a million random arguments per function.
+Measured against ``math`` (glibc, correctly rounded in practice) and mpmath in ``tests/physics/
+test_elementary.py``: within 1 ulp (``sin``/``cos``) and 2 ulp (``atan2``) of glibc.
+
+Both are compiled once and called (``jit_outlined``; LLVM still inlines them into a caller's
+machine code): inlined at numba's IR level into each of their ~20 call sites, they made the cold
+compile of the first env step 2.6 times as long (161 -> 425 s).
 
 fdlibm's notice, which its license asks to keep with the code derived from it::
 
@@ -35,7 +39,7 @@ from __future__ import annotations
 
 import math
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics._jit import jit, jit_outlined
 
 __all__ = ["atan2", "sin_cos"]
 
@@ -107,7 +111,7 @@ def _atan_nonnegative(t):
     return hi - ((t * (s1 + s2) - lo) - t)
 
 
-@jit
+@jit_outlined
 def atan2(y, x):
     """The angle of ``(x, y)`` [rad] in ``[-pi, pi]``, as ``math.atan2`` (fdlibm ``e_atan2.c``).
 
@@ -124,7 +128,7 @@ def atan2(y, x):
     return z if y > 0.0 else -z
 
 
-@jit
+@jit_outlined
 def sin_cos(x):
     """``(sin(x), cos(x))``: fdlibm's kernels on ``|x| <= pi/4``, ``math`` beyond (and for NaN).
 

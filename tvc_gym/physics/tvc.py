@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from tvc_gym.physics._jit import jit
-from tvc_gym.physics.elementary import atan2, sin_cos
+from tvc_gym.physics.elementary import sin_cos
 from tvc_gym.physics.params import GIMBAL_LIMIT_CONE, GIMBAL_ORDER_PITCH_YAW, GIMBAL_ORDER_YAW_PITCH
 
 _ORDERS = {"pitch_yaw": GIMBAL_ORDER_PITCH_YAW, "yaw_pitch": GIMBAL_ORDER_YAW_PITCH}
@@ -143,9 +143,13 @@ def gimbal_deflection(gimbal_pitch_rad, gimbal_yaw_rad):
     Returns:
         Deflection angle [rad], in [0, pi].
     """
-    st, ct = sin_cos(gimbal_pitch_rad)
-    se, ce = sin_cos(gimbal_yaw_rad)
-    return atan2(math.sqrt(se * se + st * st * ce * ce), ct * ce)
+    # libm here, not ``elementary`` as in the step's other trigonometry: only the cone limit
+    # evaluates this, rarely (docs/envs.md section 12.1d).
+    ct = math.cos(gimbal_pitch_rad)
+    st = math.sin(gimbal_pitch_rad)
+    ce = math.cos(gimbal_yaw_rad)
+    se = math.sin(gimbal_yaw_rad)
+    return math.atan2(math.sqrt(se * se + st * st * ce * ce), ct * ce)
 
 
 @jit
@@ -194,10 +198,10 @@ def limit_gimbal(gimbal_pitch_rad, gimbal_yaw_rad, shape, limit_rad):
         if f == 0.0:
             break
         # d(delta)/dk = -(d cos(delta)/dk) / sin(delta), cos(delta) = cos(kt) cos(ke)
-        skt, ckt = sin_cos(k * t)
-        ske, cke = sin_cos(k * e)
-        dc = -t * skt * cke - e * ckt * ske
-        sd, _ = sin_cos(f + limit_rad)
+        ckt = math.cos(k * t)
+        cke = math.cos(k * e)
+        dc = -t * math.sin(k * t) * cke - e * ckt * math.sin(k * e)
+        sd = math.sin(f + limit_rad)
         k_new = k + f * sd / dc if dc != 0.0 else 0.5 * (lo + hi)
         if not (lo < k_new < hi):
             k_new = 0.5 * (lo + hi)
