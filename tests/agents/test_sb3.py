@@ -52,7 +52,8 @@ def test_adapter_matches_the_vector_env_and_its_api():
         Sb3VecEnv(gym.make_vec("TvcGym/Hover-v0", num_envs=2, vectorization_mode="sync"))
 
 
-def test_short_ppo_run_completes():
+def test_short_ppo_run_completes(tmp_path, monkeypatch):
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's logger makes its folder even unused
     torch.set_num_threads(1)
     overrides = {"termination": {"episode_s": 2.0}}
     venv = VecMonitor(Sb3VecEnv(gym.make_vec("TvcGym/Hover-v0", num_envs=8, overrides=overrides)))
