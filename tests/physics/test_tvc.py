@@ -18,6 +18,7 @@ from tvc_gym.physics.tvc import (
     gimbal_deflection,
     limit_gimbal,
     thrust_direction,
+    thrust_direction_and_rate,
     thrust_direction_rate,
     thrust_force_moment,
     thrust_force_moment_scalar,
@@ -124,6 +125,15 @@ def test_direction_rate_vs_finite_difference(order):
         minus = np.array(thrust_direction(t0 - h * dt_, e0 - h * de_, order))
         fd = (plus - minus) / (2 * h)  # central difference: O(h^2) truncation, O(1e-10) rounding
         np.testing.assert_allclose(thrust_direction_rate(t0, e0, dt_, de_, order), fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_direction_and_rate_together_equal_the_two_apart(order):
+    # The force model's held rows take both from one evaluation of the gimbal sines.
+    rng = np.random.default_rng(2)
+    for t, e, dt_, de_ in rng.uniform(-1.2, 1.2, (50, 4)):  # beyond pi/4 too (libm's branch)
+        both = thrust_direction_and_rate(t, e, dt_, de_, order)
+        assert both == thrust_direction(t, e, order) + thrust_direction_rate(t, e, dt_, de_, order)
 
 
 def test_box_limit_leaves_angles_alone():

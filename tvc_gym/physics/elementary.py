@@ -81,7 +81,7 @@ _C3 = 2.48015872894767294178e-05  # 0x3EFA01A019CB1590
 _C4 = -2.75573143513906633035e-07  # 0xBE927E4F809C52AD
 _C5 = 2.08757232129817482790e-09  # 0x3E21EE9EBDB4B1C4
 _C6 = -1.13596475577881948265e-11  # 0xBDA8FAE9BE8838D4
-_PI_4 = 7.85398163397448278999e-01  # the kernels' range, |x| <= pi/4
+_PI_4 = _ATAN_HI_1  # atan(1) = pi/4: the kernels' range, |x| <= pi/4
 _TINY = 2.0**-27  # k_sin.c, k_cos.c: below it the kernels return x and 1
 
 
@@ -115,8 +115,8 @@ def _atan_nonnegative(t):
 def atan2(y, x):
     """The angle of ``(x, y)`` [rad] in ``[-pi, pi]``, as ``math.atan2`` (fdlibm ``e_atan2.c``).
 
-    Within 1 ulp of the correctly rounded value for finite nonzero arguments (tested); zeros,
-    infinities and NaN are passed to ``math.atan2`` (C99's special cases).
+    Within 1.5 ulp of the exact value for finite nonzero arguments (tested; 1.25 the largest
+    seen); zeros, infinities and NaN are passed to ``math.atan2`` (C99's special cases).
     """
     ax = abs(x)
     ay = abs(y)

@@ -48,8 +48,7 @@ from tvc_gym.physics.tvc import (
     limit_gimbal,
     misalignment_cos_sin,
     rotate_misaligned,
-    thrust_direction,
-    thrust_direction_rate,
+    thrust_direction_and_rate,
     thrust_force_moment_scalar,
 )
 
@@ -245,9 +244,8 @@ def set_held_thrust_axis(held, p, pitch, yaw, pitch_rate, yaw_rate, mis):
     """
     order = p["gimbal_order"]
     cy, sy, cz, sz = mis
-    ux, uy, uz = thrust_direction(pitch, yaw, order)
+    ux, uy, uz, dux, duy, duz = thrust_direction_and_rate(pitch, yaw, pitch_rate, yaw_rate, order)
     ux, uy, uz = rotate_misaligned(ux, uy, uz, cy, sy, cz, sz)
-    dux, duy, duz = thrust_direction_rate(pitch, yaw, pitch_rate, yaw_rate, order)
     dux, duy, duz = rotate_misaligned(dux, duy, duz, cy, sy, cz, sz)  # linear: exact for du/dt
     held[H_UX] = ux
     held[H_UY] = uy

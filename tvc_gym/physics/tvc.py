@@ -52,6 +52,12 @@ def thrust_direction(gimbal_pitch_rad, gimbal_yaw_rad, order):
     """
     st, ct = sin_cos(gimbal_pitch_rad)
     se, ce = sin_cos(gimbal_yaw_rad)
+    return _direction(st, ct, se, ce, order)
+
+
+@jit
+def _direction(st, ct, se, ce, order):
+    """``thrust_direction`` from the gimbal angles' sines and cosines."""
     if order == GIMBAL_ORDER_YAW_PITCH:
         # u = R_z(-e) R_y(-t) e_x
         return ct * ce, -ct * se, st
@@ -75,6 +81,26 @@ def thrust_direction_rate(gimbal_pitch_rad, gimbal_yaw_rad, pitch_rate, yaw_rate
     """
     st, ct = sin_cos(gimbal_pitch_rad)
     se, ce = sin_cos(gimbal_yaw_rad)
+    return _direction_rate(st, ct, se, ce, pitch_rate, yaw_rate, order)
+
+
+@jit
+def thrust_direction_and_rate(gimbal_pitch_rad, gimbal_yaw_rad, pitch_rate, yaw_rate, order):
+    """``thrust_direction`` and ``thrust_direction_rate`` with one evaluation of the sines.
+
+    Returns:
+        (ux, uy, uz, dux, duy, duz).
+    """
+    st, ct = sin_cos(gimbal_pitch_rad)
+    se, ce = sin_cos(gimbal_yaw_rad)
+    ux, uy, uz = _direction(st, ct, se, ce, order)
+    dux, duy, duz = _direction_rate(st, ct, se, ce, pitch_rate, yaw_rate, order)
+    return ux, uy, uz, dux, duy, duz
+
+
+@jit
+def _direction_rate(st, ct, se, ce, pitch_rate, yaw_rate, order):
+    """``thrust_direction_rate`` from the gimbal angles' sines and cosines."""
     # d(ct ce)/dt is the same for both orders.
     dux = -st * ce * pitch_rate - ct * se * yaw_rate
     if order == GIMBAL_ORDER_YAW_PITCH:
