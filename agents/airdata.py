@@ -26,8 +26,8 @@ For the ``true`` source the observation already is the true airspeed and is retu
 from __future__ import annotations
 
 import numpy as np
+from tvc_gym.agents.base import ControlContext
 
-from agents.base import ControlContext
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 
 __all__ = ["AirDataFilter"]

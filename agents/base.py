@@ -19,7 +19,7 @@ env through any number of episodes. The operating point of a new episode is read
 ``info["episode"]["operating_point"]`` when present (an env with several operating points).
 
 >>> import gymnasium as gym, tvc_gym
->>> from agents.pid import PIDController
+>>> from tvc_gym.agents.pid import PIDController
 >>> env = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=8)
 >>> controller = PIDController.from_env(env)
 >>> obs, info = env.reset(seed=0)
@@ -218,7 +218,7 @@ def airspeed_reading(trim: TrimResult, source: str) -> float:
     """What the env's airspeed observation reads at a trim [m/s].
 
     ``true``: the true airspeed. Otherwise the pitot's calibrated airspeed: the probe points along
-    body +x and senses the axial air velocity ``u`` only (``tvc_gym.physics.sensors_models.
+    body +x and senses the axial air velocity ``u`` only (``tvc_gym.physics.sensing.models.
     pitot_sample``), so at the trim's 50-70 deg angle of attack it reads ``CAS(u) ~ V cos(alpha)``.
     """
     if source == "true":

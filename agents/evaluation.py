@@ -25,11 +25,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from scipy.spatial.transform import Rotation
+from tvc_gym.agents.base import ControlContext
 
-from agents.base import ControlContext
+from tvc_gym.config.randomization import RANDOMIZATION_SETS
 from tvc_gym.envs.termination import TERMINATION_REASONS
 from tvc_gym.physics import state as sx
-from tvc_gym.randomization import RANDOMIZATION_SETS
 
 __all__ = [
     "SUITES",
@@ -275,8 +275,8 @@ ALIGNED_AHRS = {"estimator": {"initial_attitude_std_deg": 1.0}}
 
 
 def _controllers() -> dict[str, Callable[[Any], Any]]:
-    from agents.lqr import LQRController
-    from agents.pid import PIDController
+    from tvc_gym.agents.lqr import LQRController
+    from tvc_gym.agents.pid import PIDController
 
     return {"PID": PIDController.from_env, "LQR": LQRController.from_env}
 
@@ -285,9 +285,11 @@ def main(argv: list[str] | None = None) -> None:
     """Print the completion and step-response tables of ``docs/baselines.md``."""
     import argparse
 
-    from tvc_gym.config_yaml import ConfigError
+    from tvc_gym.config.reading import ConfigError
 
-    parser = argparse.ArgumentParser(prog="python -m agents.evaluation", description=main.__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m tvc_gym.agents.evaluation", description=main.__doc__
+    )
     parser.add_argument("--episodes", type=int, default=64)
     parser.add_argument("--step-episodes", type=int, default=24)
     parser.add_argument("--seed", type=int, default=0)

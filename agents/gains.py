@@ -1,9 +1,9 @@
 """Gain files of the classical controllers: ``configs/agents/{pid,lqr}.yaml``.
 
 A gain file holds the tuned values per task and vehicle, and the command and seed that produced
-them (``agents.tuning`` writes it)::
+them (``tvc_gym.agents.tuning`` writes it)::
 
-    provenance: {command: "python -m agents.tuning ...", seed: 0, ...}
+    provenance: {command: "python -m tvc_gym.agents.tuning ...", seed: 0, ...}
     gains:
       attitude_tracking:
         tvc_av: {...}          # a controller's gain model (PIDGains, LQRWeights)
@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from tvc_gym.config_yaml import ConfigError, load_yaml, validation_problems
+from tvc_gym.config.reading import ConfigError, load_yaml, validation_problems
 
 __all__ = ["CONFIG_DIR", "Frozen", "gains_for", "load_gain_file", "write_gain_file"]
 

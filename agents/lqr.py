@@ -1,6 +1,7 @@
 """Gain-scheduled LQR with integral action and a Kalman filter, discrete at the control rate.
 
-At every design point (``agents.schedule``) ``agents.lqr_design`` computes the discrete LQR gain
+At every design point (``tvc_gym.agents.schedule``) ``tvc_gym.agents.lqr_design`` computes the
+discrete LQR gain
 on the model with servo lag, the one-step servo delay and integrators on the tracked attitudes,
 and a steady-state Kalman filter for the states the env does not observe. Online, for each
 vehicle:
@@ -29,13 +30,12 @@ from pathlib import Path
 import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
-
-from agents.base import ControlContext, Controller, airspeed_reading
-from agents.gains import CONFIG_DIR, Frozen, gains_for, load_gain_file
-from agents.limits import ActuatorLimits, tilt_error
-from agents.lqr_design import LQRPointDesign, LQRWeights, design_point
-from agents.pid import euler_rates_to_body
-from agents.schedule import blend, design_points, interpolate, schedule_weights
+from tvc_gym.agents.base import ControlContext, Controller, airspeed_reading
+from tvc_gym.agents.gains import CONFIG_DIR, Frozen, gains_for, load_gain_file
+from tvc_gym.agents.limits import ActuatorLimits, tilt_error
+from tvc_gym.agents.lqr_design import LQRPointDesign, LQRWeights, design_point
+from tvc_gym.agents.pid import euler_rates_to_body
+from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
 
 __all__ = ["LQR_FILE", "LQRConfig", "LQRController"]
 

@@ -1,6 +1,6 @@
 """LQR design at one trim: discrete model with the servo delay, integral action, Kalman filter.
 
-From a design point (``agents.schedule``) with its continuous model (body velocities, rates,
+From a design point (``tvc_gym.agents.schedule``) with its continuous model (body velocities, rates,
 body-axis attitude, altitude, first-order servo states, rotor speed; inputs gimbal pitch, gimbal
 yaw, canard roll, throttle):
 
@@ -39,9 +39,9 @@ import numpy as np
 from pydantic import Field
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
+from tvc_gym.agents.gains import Frozen
+from tvc_gym.agents.schedule import DesignPoint
 
-from agents.gains import Frozen
-from agents.schedule import DesignPoint
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 
 __all__ = ["LQRPointDesign", "LQRWeights", "design_point"]

@@ -1,7 +1,7 @@
 """Stability margins of the baselines, loop by loop, at the design points (python-control).
 
 Both controllers are linear where their limits are not reached, so at each design point the
-loop is the discrete plant of ``agents.lqr_design`` (ZOH at the control step, servo lag, the
+loop is the discrete plant of ``tvc_gym.agents.lqr_design`` (ZOH at the control step, servo lag, the
 one-step servo delay, rotor spool) closed by the controller's linear part:
 
 - PID: per axis ``alpha = K_r (-K_a a - w) + I - D`` with the integrator and the filtered
@@ -21,7 +21,7 @@ phase margin). A gain margin below 1 (negative dB) is a gain-*reduction* margin:
 conditionally stable (an open-loop unstable plant needs a minimum gain), as the pitch loop of
 these airframes is.
 
-``python -m agents.margins`` prints the table of ``docs/baselines.md``.
+``python -m tvc_gym.agents.margins`` prints the table of ``docs/baselines.md``.
 """
 
 from __future__ import annotations
@@ -31,9 +31,8 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-
-from agents.lqr_design import LQRPointDesign
-from agents.pid_gains import PIDGains
+from tvc_gym.agents.lqr_design import LQRPointDesign
+from tvc_gym.agents.pid_gains import PIDGains
 
 __all__ = [
     "LoopMargins",
@@ -288,10 +287,11 @@ def closed_loop_eigenvalues(loop: LinearLoop) -> np.ndarray:
 
 
 def _table(vehicle: str, task: str) -> list[str]:
-    from agents.base import ControlContext
-    from agents.lqr import LQRController
-    from agents.pid import PIDController
-    from tvc_gym.config_env import default_fields, load_env_config
+    from tvc_gym.agents.base import ControlContext
+    from tvc_gym.agents.lqr import LQRController
+    from tvc_gym.agents.pid import PIDController
+
+    from tvc_gym.envs.config import default_fields, load_env_config
     from tvc_gym.envs.layout import ObservationLayout
 
     cfg = load_env_config(task, {"vehicle": vehicle})

@@ -17,7 +17,7 @@ Per body axis (roll x, pitch y, yaw z; ``docs/baselines.md``):
   order behind the one-step delay; the design points' rate coupling) is taken off ``alpha_c``;
 - allocation: ``d = d_trim(V) + B(V, T)^-1 alpha_c``; ``B`` is the steady angular acceleration per
   rad of (gimbal pitch, gimbal yaw, canard roll) from the linear model at the design points
-  (``agents.schedule``), its gimbal columns scaled by the thrust ratio of the last throttle
+  (``tvc_gym.agents.schedule``), its gimbal columns scaled by the thrust ratio of the last throttle
   command, ``d_trim`` the trim deflections (feedforward). The canard column grows with dynamic
   pressure, so the inverse schedules the roll loop on qbar; in hover only the gimbal block is
   inverted and the canards stay at trim;
@@ -43,13 +43,13 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+from tvc_gym.agents.airdata import AirDataFilter
+from tvc_gym.agents.base import ControlContext, Controller
+from tvc_gym.agents.gains import CONFIG_DIR, gains_for, load_gain_file
+from tvc_gym.agents.limits import ActuatorLimits, tilt_error
+from tvc_gym.agents.pid_gains import PIDGains
+from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
 
-from agents.airdata import AirDataFilter
-from agents.base import ControlContext, Controller
-from agents.gains import CONFIG_DIR, gains_for, load_gain_file
-from agents.limits import ActuatorLimits, tilt_error
-from agents.pid_gains import PIDGains
-from agents.schedule import blend, design_points, interpolate, schedule_weights
 from tvc_gym.physics.atmosphere import G0
 
 __all__ = ["PID_FILE", "PIDController", "euler_rates_to_body"]

@@ -1,6 +1,6 @@
-"""Gains of the cascaded PID (``agents.pid``), validated.
+"""Gains of the cascaded PID (``tvc_gym.agents.pid``), validated.
 
-``configs/agents/pid.yaml`` holds the tuned values per task and vehicle (``agents.tuning``).
+``configs/agents/pid.yaml`` holds the tuned values per task and vehicle (``tvc_gym.agents.tuning``).
 
 Gains are per unit of the *allocated* plant (``w' = alpha_c``: the allocation divides by the
 model's control effectiveness), so bandwidths are in rad/s whatever the vehicle's inertia or the
@@ -12,8 +12,7 @@ from __future__ import annotations
 from typing import Literal
 
 from pydantic import Field
-
-from agents.gains import Frozen
+from tvc_gym.agents.gains import Frozen
 
 __all__ = ["AxisGains", "HoverGains", "PIDGains", "ThrottleGains"]
 

@@ -1,4 +1,4 @@
-"""A trained SB3 model (PPO, SAC, TD3) as a batched controller (``agents.base`` interface).
+"""A trained SB3 model (PPO, SAC, TD3) as a batched controller (``tvc_gym.agents.base`` interface).
 
 ``scripts/train.py`` saves a model as ``<dir>/model.zip`` with ``<dir>/vecnormalize.pkl`` (the
 observation normalization statistics of ``VecNormalize``, frozen at save time) and
@@ -10,7 +10,7 @@ recipe leaves out ``previous_action``) is fed its own fields, picked by name fro
 layout, so every model flies the benchmark's default env.
 
 >>> import gymnasium as gym, tvc_gym
->>> from agents.policy import load_policy
+>>> from tvc_gym.agents.policy import load_policy
 >>> env = gym.make_vec("TvcGym/AttitudeTracking-v0", num_envs=8)
 >>> policy = load_policy("models/ppo_attitude/model.zip", env)
 >>> obs, info = env.reset(seed=0)
@@ -30,8 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from agents.base import PolicyController
+from tvc_gym.agents.base import PolicyController
 
 __all__ = ["NormalizedPolicy", "detect_algorithm", "load_policy", "normalization_path"]
 

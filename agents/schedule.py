@@ -9,7 +9,7 @@ attitude as the body-axis error ``a = 2 vec(q_trim^-1 q)`` (the coordinates the 
 
 Scheduling variable: the true airspeed V of the design points (at the one design altitude, the
 dynamic pressure ``qbar = rho V^2 / 2`` that sets the canards' authority is a function of it).
-The controllers estimate V from what they observe (``agents.airdata``, or the LQR's Kalman
+The controllers estimate V from what they observe (``tvc_gym.agents.airdata``, or the LQR's Kalman
 filter); scheduled quantities are interpolated linearly in V between points and held beyond the
 end points (``interpolate``).
 """

@@ -1,4 +1,4 @@
-"""Tune the baselines on the batched nonlinear simulator: ``python -m agents.tuning``.
+"""Tune the baselines on the batched nonlinear simulator: ``python -m tvc_gym.agents.tuning``.
 
 The model-based designs (``PIDGains`` and ``LQRWeights`` defaults) are the starting point; a
 few log-scale multipliers on their bandwidths or Bryson maxima (``PID_KNOBS``, ``LQR_KNOBS``) are
@@ -49,14 +49,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from scipy.optimize import minimize
-
-from agents.base import ControlContext
-from agents.evaluation import ENV_IDS, true_attitude_error
-from agents.gains import CONFIG_DIR, load_gain_file, write_gain_file
-from agents.limits import tilt_error
-from agents.lqr import LQRConfig, LQRController
-from agents.pid import PIDController
-from agents.pid_gains import PIDGains
+from tvc_gym.agents.base import ControlContext
+from tvc_gym.agents.evaluation import ENV_IDS, true_attitude_error
+from tvc_gym.agents.gains import CONFIG_DIR, load_gain_file, write_gain_file
+from tvc_gym.agents.limits import tilt_error
+from tvc_gym.agents.lqr import LQRConfig, LQRController
+from tvc_gym.agents.pid import PIDController
+from tvc_gym.agents.pid_gains import PIDGains
 
 __all__ = ["LQR_KNOBS", "PID_KNOBS", "BatchCost", "apply_knobs", "tune"]
 
@@ -278,7 +277,7 @@ def _round(value: Any) -> Any:
 def main(argv: list[str] | None = None) -> None:
     """Command line (module docstring)."""
     parser = argparse.ArgumentParser(
-        prog="python -m agents.tuning", description=__doc__.split("\n")[0]
+        prog="python -m tvc_gym.agents.tuning", description=__doc__.split("\n")[0]
     )
     parser.add_argument(
         "--controller", nargs="+", choices=sorted(CONTROLLERS), default=["pid", "lqr"]
@@ -298,7 +297,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", default=str(CONFIG_DIR))
     args = parser.parse_args(argv)
     args_text = " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
-    command = f"python -m agents.tuning {args_text}".strip()
+    command = f"python -m tvc_gym.agents.tuning {args_text}".strip()
     from pathlib import Path
 
     for name in args.controller:
@@ -328,11 +327,14 @@ def main(argv: list[str] | None = None) -> None:
                       f"evaluations, {seconds:.0f} s; knobs {out['record']['knobs']}")  # fmt: skip
         header = (
             f"Tuned {name.upper()} gains of the tvc-gym baselines (agents/{name}.py).\n"
-            "Written by agents.tuning: regenerate with the command under provenance.runs.\n"
+            "Written by tvc_gym.agents.tuning: regenerate with the command under provenance.runs.\n"
             "A task or vehicle without an entry uses the model-based defaults."
         )
-        provenance = {"tool": "agents.tuning", "knobs": {k: list(v) for k, v in knobs.items()},
-                      "runs": runs}  # fmt: skip
+        provenance = {
+            "tool": "tvc_gym.agents.tuning",
+            "knobs": {k: list(v) for k, v in knobs.items()},
+            "runs": runs,
+        }
         write_gain_file(path, header, provenance, gains)
         print(f"wrote {path}")
 

@@ -15,10 +15,10 @@ import time
 
 import gymnasium as gym
 import numpy as np
+from tvc_gym.agents.lqr import LQRController
+from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
-from agents.lqr import LQRController
-from agents.pid import PIDController
 
 IDS = {"attitude_tracking": "TvcGym/AttitudeTracking-v0", "hover": "TvcGym/Hover-v0"}
 

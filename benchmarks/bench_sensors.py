@@ -28,9 +28,9 @@ SIZES = (1, 4096)
 def _setup(num_vehicles: int, serial: bool = False):
     from scipy.spatial.transform import Rotation
 
-    from tvc_gym.physics import estimator as estimator_module
-    from tvc_gym.physics import sensors as sensors_module
     from tvc_gym.physics import state as sx
+    from tvc_gym.physics.sensing import estimator as estimator_module
+    from tvc_gym.physics.sensing import suite as sensors_module
 
     suite = sensors_module.SensorSuite(None, num_vehicles, 0.01)
     suite.reset(list(range(num_vehicles)))

@@ -31,9 +31,9 @@ import time, warnings
 warnings.simplefilter("ignore")
 t0 = time.perf_counter()
 import numpy as np
-from tvc_gym.config_wind import parse_wind
+from tvc_gym.config.wind import parse_wind
 from tvc_gym.physics.state import NX, Q0, VEL_U
-from tvc_gym.physics.wind import WindField, generate_turbulence
+from tvc_gym.physics.wind.field import WindField, generate_turbulence
 t1 = time.perf_counter()
 config = parse_wind({"shear": {"w20_m_s": 5.0}, "turbulence": {"model": "dryden"},
                      "gusts": [{"amplitude_m_s": [1, 0, 0], "length_m": [10, 10, 10]}]})
@@ -68,9 +68,9 @@ def time_steps(
     kernels of both the simulator and the wind at any N (the per-vehicle compute cost, which
     idle worker threads do not inflate).
     """
-    from tvc_gym.config_wind import parse_wind
+    from tvc_gym.config.wind import parse_wind
     from tvc_gym.physics.simulator import Simulator
-    from tvc_gym.physics.wind import WindField
+    from tvc_gym.physics.wind.field import WindField
     from tvc_gym.vehicle import load_vehicle
 
     field = None
@@ -78,7 +78,8 @@ def time_steps(
         field = WindField(parse_wind(data), num_vehicles, 0.01)
     sim = Simulator(load_vehicle("tvc_av"), num_vehicles, wind=field)
     if serial:  # measurement device: the kernels the batch would use below the threshold
-        from tvc_gym.physics import simulator, wind
+        from tvc_gym.physics import simulator
+        from tvc_gym.physics.wind import field as wind
 
         sim._kernel = simulator._step_serial
         if field is not None:
@@ -140,7 +141,7 @@ def report(quick: bool = False, runs: int = 3) -> None:
             extra_w = "" if data is None else f"{(wall_m - base[0]) / n:+.3f}"
             extra_c = "" if data is None else f"{(cpu_m - base[1]) / n:+.3f}"
             print(f"{label:>6} {name:<24} {wall_m:>13.1f} {extra_w:>8} {cpu_m:>13.1f} {extra_c:>8}")
-    from tvc_gym.physics.wind import generate_turbulence
+    from tvc_gym.physics.wind.field import generate_turbulence
 
     for model in ("dryden", "von_karman", "dryden_discrete"):
         generate_turbulence(model, 30.0, 15.0, 1.0, 0.01, "light", 0)

@@ -20,8 +20,8 @@ import sys
 import time
 from pathlib import Path
 
-from tvc_gym.benchmark.suite import WIND_LEVELS
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
+from tvc_gym.evaluation.suite import WIND_LEVELS
 
 FLAG_DEFAULTS = {
     "env": "TvcGym/AttitudeTracking-v0",
@@ -53,7 +53,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     args = _parser().parse_args(argv)
-    from tvc_gym.benchmark import AgentError, flag_suite, load_suite, resolve_agents, run_suite
+    from tvc_gym.evaluation import AgentError, flag_suite, load_suite, resolve_agents, run_suite
 
     def log(text: str) -> None:
         if not args.quiet:

@@ -18,7 +18,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -12,8 +12,8 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tvc_gym import config as schema
-from tvc_gym.config import (
+from tvc_gym.config import vehicle as schema
+from tvc_gym.config.vehicle import (
     ConfigError,
     ServoConfig,
     VehicleConfig,

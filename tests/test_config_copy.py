@@ -1,4 +1,4 @@
-"""``model_copy(update=...)`` of every configuration model validates (``tvc_gym.config_base``)."""
+"""``model_copy(update=...)`` of every configuration model validates (``tvc_gym.config.base``)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import pytest
 from pydantic import ValidationError
 
-from tvc_gym.config_env import load_env_config
-from tvc_gym.config_sensors import EstimatorConfig, GyroConfig, parse_sensors
-from tvc_gym.config_wind import SteadyWindConfig, WindConfig
+from tvc_gym.config.sensors import EstimatorConfig, GyroConfig, parse_sensors
+from tvc_gym.config.wind import SteadyWindConfig, WindConfig
+from tvc_gym.envs.config import load_env_config
 from tvc_gym.training.config import TrainConfig
 
 

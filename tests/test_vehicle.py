@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tvc_gym.config import ConfigError, VehicleConfig, load_yaml
+from tvc_gym.config.vehicle import ConfigError, VehicleConfig, load_yaml
 from tvc_gym.data import vehicles_dir
 from tvc_gym.physics import params as pp
 from tvc_gym.physics.aero import CA, COEFFICIENT_NAMES, NUM_COEFFICIENTS

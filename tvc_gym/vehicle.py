@@ -32,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from tvc_gym.config import ConfigError, VehicleConfig
-from tvc_gym.config_yaml import MISSING, format_problem, load_yaml, split_provenance
+from tvc_gym.config.reading import MISSING, format_problem, load_yaml, split_provenance
+from tvc_gym.config.vehicle import ConfigError, VehicleConfig
 from tvc_gym.data import AERO_TABLE_SUFFIX, vehicles_dir
 from tvc_gym.physics.actuators import DEFAULT_CANARD_MIX
 from tvc_gym.physics.aero import COEFFICIENT_NAMES, AeroTables, validate_tables

@@ -1,8 +1,8 @@
 # Tuned LQR gains of the tvc-gym baselines (agents/lqr.py).
-# Written by agents.tuning: regenerate with the command under provenance.runs.
+# Written by tvc_gym.agents.tuning: regenerate with the command under provenance.runs.
 # A task or vehicle without an entry uses the model-based defaults.
 provenance:
-  tool: agents.tuning
+  tool: tvc_gym.agents.tuning
   knobs:
     attitude_max:
     - weights.attitude_deg
@@ -17,7 +17,7 @@ provenance:
     - weights.throttle
   runs:
     attitude_tracking/tvc_av:
-      command: 'python -m agents.tuning '
+      command: 'python -m tvc_gym.agents.tuning '
       seed: 0
       episodes: 16
       randomization: train
@@ -35,7 +35,7 @@ provenance:
         throttle_max: 1.5202
       seconds: 40.3
     hover/tvc_av:
-      command: 'python -m agents.tuning '
+      command: 'python -m tvc_gym.agents.tuning '
       seed: 0
       episodes: 16
       randomization: train
@@ -53,7 +53,7 @@ provenance:
         throttle_max: 1.3678
       seconds: 28.4
     attitude_tracking/tvc_av_estimated:
-      command: python -m agents.tuning --task attitude_tracking --vehicle tvc_av_estimated --randomization
+      command: python -m tvc_gym.agents.tuning --task attitude_tracking --vehicle tvc_av_estimated --randomization
         none
       seed: 0
       episodes: 16

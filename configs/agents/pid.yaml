@@ -1,8 +1,8 @@
 # Tuned PID gains of the tvc-gym baselines (agents/pid.py).
-# Written by agents.tuning: regenerate with the command under provenance.runs.
+# Written by tvc_gym.agents.tuning: regenerate with the command under provenance.runs.
 # A task or vehicle without an entry uses the model-based defaults.
 provenance:
-  tool: agents.tuning
+  tool: tvc_gym.agents.tuning
   knobs:
     tilt_bandwidth:
     - pitch.attitude_rad_s
@@ -27,7 +27,7 @@ provenance:
     - yaw.reference_bandwidth_rad_s
   runs:
     attitude_tracking/tvc_av:
-      command: 'python -m agents.tuning '
+      command: 'python -m tvc_gym.agents.tuning '
       seed: 0
       episodes: 16
       randomization: train
@@ -46,7 +46,7 @@ provenance:
         reference_bandwidth: 1.0516
       seconds: 29.1
     hover/tvc_av:
-      command: 'python -m agents.tuning '
+      command: 'python -m tvc_gym.agents.tuning '
       seed: 0
       episodes: 16
       randomization: train
@@ -65,7 +65,7 @@ provenance:
         reference_bandwidth: 1.3056
       seconds: 31.5
     attitude_tracking/tvc_av_estimated:
-      command: python -m agents.tuning --task attitude_tracking --vehicle tvc_av_estimated --randomization
+      command: python -m tvc_gym.agents.tuning --task attitude_tracking --vehicle tvc_av_estimated --randomization
         none
       seed: 0
       episodes: 16

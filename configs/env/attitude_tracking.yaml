@@ -1,4 +1,4 @@
-# TvcGym/AttitudeTracking-v0 written out in full (tvc_gym.config_env.PRESETS["attitude_tracking"]).
+# TvcGym/AttitudeTracking-v0 written out in full (tvc_gym.envs.config.PRESETS["attitude_tracking"]).
 # Forward flight from the trim of the nominal vehicle at each operating point; track roll, pitch
 # and yaw references (offsets from the trim attitude). Sections left out take these defaults;
 # sensors, estimator and wind (still air) keep their own defaults (docs/sensors.md, docs/wind.md).

@@ -1,4 +1,4 @@
-# TvcGym/Hover-v0 written out in full (tvc_gym.config_env.PRESETS["hover"]).
+# TvcGym/Hover-v0 written out in full (tvc_gym.envs.config.PRESETS["hover"]).
 # Nose-up TVC hover at zero airspeed: hold the vertical attitude (and optionally the position),
 # recover from the initial tilt and rate perturbation and one body-rate kick per episode.
 # Sensors, estimator and wind (still air) keep their own defaults. Formulas and units: docs/envs.md.

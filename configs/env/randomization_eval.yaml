@@ -1,4 +1,4 @@
-# Randomization set 'eval' (tvc_gym.randomization.RANDOMIZATION_SETS['eval']), written out.
+# Randomization set 'eval' (tvc_gym.config.randomization.RANDOMIZATION_SETS['eval']), written out.
 # Use by name (randomization: eval) or paste under `randomization:` and edit.
 # Inertia: the paper's Table 3 standard deviations as relative spreads (0.04/0.345,
 # 0.0545/0.746, 0.025/0.876), truncated at 1.5 sigma; modes: scale (x nominal), offset

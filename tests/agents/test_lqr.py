@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.linalg import expm
+from tvc_gym.agents.base import ControlContext
+from tvc_gym.agents.evaluation import run_suite, step_metrics
+from tvc_gym.agents.lqr import LQRConfig, LQRController
+from tvc_gym.agents.margins import closed_loop_eigenvalues, lqr_loops, pid_loops
+from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
-from agents.base import ControlContext
-from agents.evaluation import run_suite, step_metrics
-from agents.lqr import LQRConfig, LQRController
-from agents.margins import closed_loop_eigenvalues, lqr_loops, pid_loops
-from agents.pid import PIDController
-from tvc_gym.config_env import default_fields, load_env_config
+from tvc_gym.envs.config import default_fields, load_env_config
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tvc_gym.agents.base import ControlContext
+from tvc_gym.agents.lqr import LQRController
+from tvc_gym.agents.margins import LinearLoop, lqr_loops, margins_of, pid_loops
+from tvc_gym.agents.pid import PIDController
 
-from agents.base import ControlContext
-from agents.lqr import LQRController
-from agents.margins import LinearLoop, lqr_loops, margins_of, pid_loops
-from agents.pid import PIDController
-from tvc_gym.config_env import default_fields, load_env_config
+from tvc_gym.envs.config import default_fields, load_env_config
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
 
 

@@ -5,17 +5,17 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from tvc_gym.agents.base import ControlContext
+from tvc_gym.agents.evaluation import run_suite, step_metrics
+from tvc_gym.agents.gains import gains_for
+from tvc_gym.agents.limits import ActuatorLimits, tilt_error
+from tvc_gym.agents.pid import PIDController
+from tvc_gym.agents.pid_gains import PIDGains
+from tvc_gym.agents.schedule import design_points, interpolate
 
 import tvc_gym  # noqa: F401  (registers the env ids)
-from agents.base import ControlContext
-from agents.evaluation import run_suite, step_metrics
-from agents.gains import gains_for
-from agents.limits import ActuatorLimits, tilt_error
-from agents.pid import PIDController
-from agents.pid_gains import PIDGains
-from agents.schedule import design_points, interpolate
 from tvc_gym.analysis.linearize import linearize
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.envs import actions as act
 from tvc_gym.envs.starts import cached_vehicle
 from tvc_gym.physics import state as sx

@@ -10,7 +10,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor
 
 import tvc_gym  # noqa: F401
-from agents.sb3 import Sb3VecEnv
+from tvc_gym.training.sb3_vecenv import Sb3VecEnv
 
 SHORT = {"termination": {"episode_s": 0.3}, "observation": {"source": "true"}}
 

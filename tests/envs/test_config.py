@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from tvc_gym.config_env import load_env_config
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.randomization import RANDOMIZATION_SETS, RandomizationConfig
+from tvc_gym.config.reading import ConfigError
+from tvc_gym.envs.config import load_env_config
 from tvc_gym.envs.single import TvcEnv
-from tvc_gym.randomization import RANDOMIZATION_SETS, RandomizationConfig
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs" / "env"
 
@@ -21,7 +21,7 @@ def test_yaml_presets_equal_the_builtin_presets(name):
 
 @pytest.mark.parametrize("name", ["train", "eval"])
 def test_yaml_randomization_sets_equal_the_builtin_sets(name):
-    from tvc_gym.config_yaml import load_yaml
+    from tvc_gym.config.reading import load_yaml
 
     parsed = RandomizationConfig.model_validate(load_yaml(CONFIGS / f"randomization_{name}.yaml"))
     assert parsed == RANDOMIZATION_SETS[name]

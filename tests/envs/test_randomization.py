@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from tvc_gym.envs.core import _uniform_rows
+from tvc_gym.config.randomization import INTENSITIES, TURBULENCE_MODELS, RandomizationConfig
+from tvc_gym.envs.engine import _uniform_rows
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.vector import TvcVectorEnv
 from tvc_gym.physics.actuators import servo_discretization
 from tvc_gym.physics.rng import seed_streams
-from tvc_gym.physics.sensors import SensorSuite
-from tvc_gym.randomization import INTENSITIES, TURBULENCE_MODELS, RandomizationConfig
+from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.vehicle import load_vehicle
 
 K = 20000

@@ -13,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tvc_gym.config_env import load_env_config
 from tvc_gym.envs import actions as act
-from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
-from tvc_gym.envs.core import Engine
+from tvc_gym.envs import observe as kn
+from tvc_gym.envs.config import load_env_config
+from tvc_gym.envs.engine import Engine
 from tvc_gym.physics import state as sx
 
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tvc_gym.config.randomization import RandomizationConfig
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.physics import aero
 from tvc_gym.physics.params import AERO_SCALE_AXIAL, AERO_SCALE_NAMES
-from tvc_gym.randomization import RandomizationConfig
 from tvc_gym.vehicle import load_vehicle
 
 ARGS = (14.0, 2.5, 6.0, 0.4, -0.3, 0.2, 1.15, 340.0, 0.05, -0.04, 0.03)

@@ -13,7 +13,7 @@ import pytest
 from ahrs.filters import EKF
 from scipy.spatial.transform import Rotation
 
-from tvc_gym.config_sensors import (
+from tvc_gym.config.sensors import (
     AccelConfig,
     ConfigError,
     EstimatorConfig,
@@ -25,9 +25,9 @@ from tvc_gym.config_sensors import (
 )
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.estimator import PARALLEL_MIN_VEHICLES, AttitudeEstimator
 from tvc_gym.physics.frames import euler_from_quaternion, quaternion_from_dcm_scalar
-from tvc_gym.physics.sensors import SensorSuite
+from tvc_gym.physics.sensing.estimator import PARALLEL_MIN_VEHICLES, AttitudeEstimator
+from tvc_gym.physics.sensing.suite import SensorSuite
 
 DT = 0.01
 NOSE_UP = Rotation.from_euler("ZYX", [0.0, 90.0, 0.0], degrees=True)

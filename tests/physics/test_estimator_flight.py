@@ -19,14 +19,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
-from agents.pid import PIDController
-from tvc_gym.config_sensors import SensorsConfig
+from tvc_gym.config.sensors import SensorsConfig
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.estimator import AttitudeEstimator
-from tvc_gym.physics.sensors import SensorSuite
+from tvc_gym.physics.sensing.estimator import AttitudeEstimator
+from tvc_gym.physics.sensing.suite import SensorSuite
 
 FLIGHTS = 8
 SEEDS_PER_FLIGHT = 4

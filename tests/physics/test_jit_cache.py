@@ -54,7 +54,7 @@ def test_type_checking_imports_are_not_dependencies(tmp_path):
         tmp_path,
         "sim",
         "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
-        "    from tvc_gym.physics.wind import X\n",
+        "    from tvc_gym.physics.wind.field import X\n",
     )
     before = module_digests(tmp_path)
     _write(tmp_path, "wind", "X = 2\n")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from tvc_gym.config_sensors import (
+from tvc_gym.config.sensors import (
     AccelConfig,
     BarometerConfig,
     GyroConfig,
@@ -28,7 +28,7 @@ from tvc_gym.physics.atmosphere import (
     standard_atmosphere,
 )
 from tvc_gym.physics.frames import ned_to_body, rotate_ned_to_body
-from tvc_gym.physics.sensors import SensorSuite
+from tvc_gym.physics.sensing.suite import SensorSuite
 
 DT = 0.01
 NOSE_UP = (math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0)  # pitch +90 deg

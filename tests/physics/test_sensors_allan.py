@@ -12,15 +12,15 @@ import allantools
 import numpy as np
 import pytest
 
-from tvc_gym.config_sensors import GyroConfig, ImuConfig, SensorsConfig
+from tvc_gym.config.sensors import GyroConfig, ImuConfig, SensorsConfig
 from tvc_gym.physics import state as sx
-from tvc_gym.physics.sensors import SensorSuite
-from tvc_gym.physics.sensors_params import (
+from tvc_gym.physics.sensing.params import (
     FLICKER_ADEV_FLOOR,
     GM_ADEV_PEAK,
     GM_ADEV_PEAK_TAU,
     gauss_markov_allan_variance,
 )
+from tvc_gym.physics.sensing.suite import SensorSuite
 
 DT = 0.01
 

@@ -20,7 +20,7 @@ from tests.physics.test_sensors import (
     measure,
     random_quaternions,
 )
-from tvc_gym.config_sensors import (
+from tvc_gym.config.sensors import (
     AccelConfig,
     BarometerConfig,
     ConfigError,
@@ -31,7 +31,7 @@ from tvc_gym.config_sensors import (
     parse_sensors,
 )
 from tvc_gym.physics.atmosphere import G0
-from tvc_gym.physics.sensors import PARALLEL_MIN_VEHICLES, SensorSuite
+from tvc_gym.physics.sensing.suite import PARALLEL_MIN_VEHICLES, SensorSuite
 
 # --- timing: hold, latency ------------------------------------------------------------------
 
@@ -194,9 +194,9 @@ def test_config_validation_and_provenance():
 NOJIT_SCRIPT = """
 import numpy as np
 from tvc_gym.physics import state as sx
-from tvc_gym.physics.sensors import SensorSuite
-from tvc_gym.physics.estimator import AttitudeEstimator
-from tvc_gym.config_sensors import SensorsConfig, BarometerConfig
+from tvc_gym.physics.sensing.suite import SensorSuite
+from tvc_gym.physics.sensing.estimator import AttitudeEstimator
+from tvc_gym.config.sensors import SensorsConfig, BarometerConfig
 suite = SensorSuite(SensorsConfig(barometer=BarometerConfig(rate_hz=50.0)), 2, 0.01)
 suite.reset([1, 2])
 est = AttitudeEstimator(None, 2)

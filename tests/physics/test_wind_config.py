@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from tvc_gym.config_wind import WindConfig, parse_wind
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
+from tvc_gym.config.wind import WindConfig, parse_wind
 
 YAML = """
 ground_altitude_m: 12.5

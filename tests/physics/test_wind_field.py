@@ -8,13 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from tvc_gym.config_wind import parse_wind
+from tvc_gym.config.wind import parse_wind
 from tvc_gym.physics import model
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.frames import body_to_ned, quaternion_from_euler
 from tvc_gym.physics.simulator import Simulator
-from tvc_gym.physics.wind import PARALLEL_MIN_VEHICLES, WindField, generate_turbulence
-from tvc_gym.physics.wind_mil import one_minus_cosine_gust, wind_shear_speed
+from tvc_gym.physics.wind.field import PARALLEL_MIN_VEHICLES, WindField, generate_turbulence
+from tvc_gym.physics.wind.mil import one_minus_cosine_gust, wind_shear_speed
 from tvc_gym.vehicle import load_vehicle
 
 DT = 0.01

@@ -19,7 +19,7 @@ import os
 import numpy as np
 import pytest
 
-from tvc_gym.physics.wind import generate_turbulence
+from tvc_gym.physics.wind.field import generate_turbulence
 
 jsbsim = pytest.importorskip("jsbsim")
 

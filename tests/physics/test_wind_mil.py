@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tvc_gym.physics.wind_mil import (
+from tvc_gym.physics.wind.mil import (
     FT_M,
     W20_M_S,
     one_minus_cosine_gust,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from tvc_gym.physics.wind_spectra import spatial_spectra, temporal_spectra, yeager_spectra
+from tvc_gym.physics.wind.spectra import spatial_spectra, temporal_spectra, yeager_spectra
 from tvc_gym.viz.psd import turbulence_psd_figure
 
 SIG = (2.0, 1.5, 1.0)

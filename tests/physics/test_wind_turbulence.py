@@ -24,10 +24,10 @@ import scipy.linalg as sl
 from scipy.integrate import quad
 from scipy.signal import csd, welch
 
-from tvc_gym.physics import turbulence as tb
-from tvc_gym.physics import turbulence_filters as tf
 from tvc_gym.physics.rng import seed_streams
-from tvc_gym.physics.wind import generate_turbulence
+from tvc_gym.physics.wind import filters as tf
+from tvc_gym.physics.wind import turbulence as tb
+from tvc_gym.physics.wind.field import generate_turbulence
 
 FT = 0.3048
 H = 10 * FT  # 10 ft: L_u = 23.05 m, L_w = 3.048 m (short records for 2000 L/V)

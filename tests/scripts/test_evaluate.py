@@ -12,14 +12,14 @@ import pytest
 
 import tvc_gym  # noqa: F401  (registers the ids)
 from tests.scripts._scripts import load_script
-from tvc_gym.benchmark.agents import AgentError, RandomAgent, ZeroAgent, resolve_agents
-from tvc_gym.benchmark.runner import run_agent
-from tvc_gym.benchmark.suite import load_suite
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
+from tvc_gym.evaluation.registry import AgentError, RandomAgent, ZeroAgent, resolve_agents
+from tvc_gym.evaluation.rollouts import run_agent
+from tvc_gym.evaluation.suite import load_suite
 
 main = load_script("evaluate").main
 
-HAS_PID = importlib.util.find_spec("agents.pid") is not None
+HAS_PID = importlib.util.find_spec("tvc_gym.agents.pid") is not None
 SECOND = "pid" if HAS_PID else "random"
 
 
@@ -119,6 +119,8 @@ def test_bad_agents(tmp_path, capsys):
 
 def test_missing_controller_module_is_clear(capsys, monkeypatch):
     """A controller whose module cannot be imported stops before any episode, naming it."""
-    monkeypatch.setitem(sys.modules, "agents.lqr", None)  # makes `import agents.lqr` fail
+    monkeypatch.setitem(
+        sys.modules, "tvc_gym.agents.lqr", None
+    )  # `import tvc_gym.agents.lqr` fails
     assert main(["--agents", "zero", "lqr", "--episodes", "1", "--quiet"]) == 2
-    assert "agents.lqr" in capsys.readouterr().err
+    assert "tvc_gym.agents.lqr" in capsys.readouterr().err

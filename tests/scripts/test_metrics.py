@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from tvc_gym.benchmark.metrics import aggregate, cvar, episode_metrics
-from tvc_gym.benchmark.runner import EpisodeBatch
-from tvc_gym.benchmark.suite import MetricSettings
 from tvc_gym.envs import tasks as tk
+from tvc_gym.evaluation.metrics import aggregate, cvar, episode_metrics
+from tvc_gym.evaluation.rollouts import EpisodeBatch
+from tvc_gym.evaluation.suite import MetricSettings
 
 DT = 0.01
 STEPS = 1000

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from tests.scripts._scripts import load_script
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.training import callbacks
 from tvc_gym.training.config import load_train_config, parse_train_config
 
@@ -132,8 +132,7 @@ def test_model_trained_on_fewer_fields_flies_the_default_env(tmp_path):
     Another source, or a missing field, is a clear error."""
     import gymnasium as gym
     import numpy as np
-
-    from agents.policy import load_policy
+    from tvc_gym.agents.policy import load_policy
 
     params = {"learning_starts": 64, "batch_size": 32, "buffer_size": 1000}
     env = {**TINY["env"], "overrides": {"observation": {"fields": FEWER_FIELDS}}}

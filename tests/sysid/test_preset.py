@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from tvc_gym.config import ConfigError
+from tvc_gym.config.vehicle import ConfigError
 from tvc_gym.sysid.fit import FirstOrderResult, SecondOrderResult
 from tvc_gym.sysid.pendulum import summarize_tests
 from tvc_gym.sysid.preset import (

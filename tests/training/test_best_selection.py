@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.training import callbacks
 from tvc_gym.training.callbacks import EvaluationCallback, is_better
 from tvc_gym.training.config import parse_train_config

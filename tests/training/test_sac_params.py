@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from stable_baselines3.common.buffers import NStepReplayBuffer
 
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.training.config import load_train_config, parse_train_config
 from tvc_gym.training.factory import make_model, make_training_env
 

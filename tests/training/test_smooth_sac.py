@@ -10,7 +10,7 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.utils import set_random_seed
 
-from tvc_gym.config_yaml import ConfigError
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.training.config import parse_train_config
 from tvc_gym.training.factory import load_model, make_model, make_training_env
 from tvc_gym.training.smooth_sac import SmoothSAC, spatial_smoothness
@@ -116,7 +116,7 @@ def test_recipe_keys_reach_the_model_and_loading_works(venv, tmp_path):
     action = model.predict(obs, deterministic=True)[0]
     resumed = load_model(config, str(tmp_path / "model.zip"), venv)
     assert isinstance(resumed, SmoothSAC) and resumed.caps_spatial == 0.5
-    plain = SAC.load(tmp_path / "model.zip", device="cpu")  # what agents.policy does
+    plain = SAC.load(tmp_path / "model.zip", device="cpu")  # what tvc_gym.agents.policy does
     np.testing.assert_array_equal(plain.predict(obs, deterministic=True)[0], action)
 
 

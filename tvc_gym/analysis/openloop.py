@@ -75,7 +75,8 @@ def simulate_from_trim(
         dt_s: physics step [s].
         substeps: physics steps per control step.
         integrator: ``"rk4"`` or ``"euler"``.
-        wind: optional ``tvc_gym.physics.wind.WindField`` for one vehicle with this control step.
+        wind: optional ``tvc_gym.physics.wind.field.WindField`` for one vehicle with this control
+        step.
             If ``Simulator`` takes a ``wind`` argument it is passed there; otherwise it is driven
             here as the simulator would: before every step (and every sample)
             ``wind.advance(state, sim.wind_ned_m_s, sim.gust_rates_body_rad_s)`` fills the air

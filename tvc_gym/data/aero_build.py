@@ -103,9 +103,9 @@ def _unwrap(node):
 
 
 def load_airframe(path: Path) -> Airframe:
-    """Read a vehicle file with ``tvc_gym.config`` (validated), else plain YAML."""
+    """Read a vehicle file with ``tvc_gym.config.vehicle`` (validated), else plain YAML."""
     try:
-        from tvc_gym.config import VehicleConfig
+        from tvc_gym.config.vehicle import VehicleConfig
     except ImportError:  # the schema module is optional for this builder
         import yaml
 

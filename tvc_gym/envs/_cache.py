@@ -19,8 +19,8 @@ def invalidate_stale_env_cache(envs_dir: Path | None = None) -> bool:
     envs = Path(__file__).parent if envs_dir is None else envs_dir
     digest = hashlib.sha256()
     for directory in (envs.parent / "physics", envs):
-        for path in sorted(directory.glob("*.py")):
-            digest.update(path.name.encode())
+        for path in sorted(directory.rglob("*.py")):  # subpackages included (physics/wind/...)
+            digest.update(path.relative_to(directory).as_posix().encode())
             digest.update(path.read_bytes())
     current = digest.hexdigest()
     cache = envs / "__pycache__"

@@ -1,6 +1,6 @@
 """Environment ids, registered with gymnasium on import of ``tvc_gym`` (STYLE rule 11).
 
-Each id is one class configured by a preset (``tvc_gym.config_env.PRESETS``); ``entry_point``
+Each id is one class configured by a preset (``tvc_gym.envs.config.PRESETS``); ``entry_point``
 gives ``gym.make(id)`` the single env and ``vector_entry_point`` gives
 ``gym.make_vec(id, num_envs=N)`` the native vector env. Keyword arguments pass through:
 ``gym.make("TvcGym/Hover-v0", overrides={"randomization": "train"})``. No ``max_episode_steps``:

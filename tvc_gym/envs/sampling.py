@@ -3,7 +3,7 @@
 ``ParameterSampler`` is built once per env (it checks the set against the nominal vehicle) and
 maps each reset's uniform draws, one per parameter, to the applied values that the engine writes
 into the simulator's parameter records and reports in ``info["episode"]["parameters"]``
-(``tvc_gym.randomization`` declares the sets and the parameters).
+(``tvc_gym.config.randomization`` declares the sets and the parameters).
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from collections.abc import Mapping
 import numpy as np
 from scipy.special import ndtr, ndtri
 
-from tvc_gym.config_yaml import ConfigError, format_problem
-from tvc_gym.randomization import (
+from tvc_gym.config.randomization import (
     INTENSITIES,
     PARAMETERS,
     TURBULENCE_MODELS,
     Distribution,
     RandomizationConfig,
 )
+from tvc_gym.config.reading import ConfigError, format_problem
 
 _KIND_CODES = {"uniform": 0, "log_uniform": 1, "normal": 2, "truncated_normal": 3}
 _HALF_ULP = 2.0**-54  # maps the (0, 1] uniforms of tvc_gym.physics.rng into the open (0, 1)

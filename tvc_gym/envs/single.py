@@ -37,8 +37,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from tvc_gym.config_env import EnvConfig, load_env_config
-from tvc_gym.envs.core import Engine
+from tvc_gym.envs.config import EnvConfig, load_env_config
+from tvc_gym.envs.engine import Engine
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.tasks import reference_attitude
 from tvc_gym.envs.termination import TERMINATION_REASONS
@@ -51,7 +51,7 @@ class TvcEnv(gym.Env):
 
     Args:
         config: An ``EnvConfig``, a preset name (``"attitude_tracking"``, ``"hover"``), a YAML
-            path or a mapping (``tvc_gym.config_env.load_env_config``).
+            path or a mapping (``tvc_gym.envs.config.load_env_config``).
         overrides: Mapping deep-merged onto ``config`` (``{"randomization": "train"}``).
         render_mode: ``None``, ``"rgb_array"`` or ``"human"`` (module docstring).
         rerun_recording: for ``"human"``: a ``rerun.RecordingStream`` to stream to (e.g. one

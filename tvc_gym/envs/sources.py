@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from tvc_gym.config_sensors import EstimatorConfig, SensorsConfig
-from tvc_gym.physics.estimator import AttitudeEstimator
-from tvc_gym.physics.sensors import SensorSuite
+from tvc_gym.config.sensors import EstimatorConfig, SensorsConfig
+from tvc_gym.physics.sensing.estimator import AttitudeEstimator
+from tvc_gym.physics.sensing.suite import SensorSuite
 
 
 class MeasurementSource:

@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from tvc_gym.analysis.trim import TrimResult, trim_hover, trim_level
-from tvc_gym.config_yaml import ConfigError, format_problem
+from tvc_gym.config.reading import ConfigError, format_problem
 from tvc_gym.physics import state as sx
 from tvc_gym.vehicle import Vehicle, load_vehicle
 

@@ -88,7 +88,7 @@ NS = 21
 
 
 def sampling_settings(task) -> np.ndarray:
-    """Pack a task configuration (``tvc_gym.config_env``) into the (NS,) settings vector."""
+    """Pack a task configuration (``tvc_gym.envs.config``) into the (NS,) settings vector."""
     s = np.zeros(NS)
     s[S_INIT_ATTITUDE] = task.initial.attitude_rad
     s[S_INIT_RATE] = task.initial.rate_rad_s

@@ -25,8 +25,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from tvc_gym.config_env import EnvConfig, load_env_config
-from tvc_gym.envs.core import Engine
+from tvc_gym.envs.config import EnvConfig, load_env_config
+from tvc_gym.envs.engine import Engine
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.tasks import T_OPERATING_POINT
 from tvc_gym.envs.termination import REASON_ARRAY

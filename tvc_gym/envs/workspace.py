@@ -34,18 +34,18 @@ FIELDS = (
     "state", "params", "alpha_grid", "mach_grid", "table", "coeffs", "delays",
     "buffers", "heads", "wind", "gust", "gravity", "dt", "substeps", "rigid_substeps",
     "integrator", "scratch", "trace", "diverged",
-    # wind field (tvc_gym.physics.wind)
+    # wind field (tvc_gym.physics.wind.field)
     "wind_params", "wind_gusts", "wind_data", "wind_rng", "wind_dt", "wind_flags",
-    # sensors (tvc_gym.physics.sensors) and their inputs
+    # sensors (tvc_gym.physics.sensing.suite) and their inputs
     "sensor_params", "sensor_dyn", "sensor_clock", "sensor_lines", "sensor_streams",
     "specific_force", "angular_accel", "raw",
-    # estimator (tvc_gym.physics.estimator)
+    # estimator (tvc_gym.physics.sensing.estimator)
     "est_params", "est_state", "est_cov", "est_work", "est_vec", "est_ready", "control_dt",
     "estimate",
-    # observation, reward, termination (tvc_gym.envs.kernels.observe_rows)
+    # observation, reward, termination (tvc_gym.envs.observe.observe_rows)
     "measured", "previous", "reference", "task", "steps", "settings", "columns", "bounds",
     "features", "truth", "obs", "terms", "reward", "code", "truncated",
-    # per-step copies of the outputs (tvc_gym.envs.step_kernel.set_outputs)
+    # per-step copies of the outputs (tvc_gym.envs.engine_step.set_outputs)
     "copy_out", "out_obs", "out_reward", "out_terms", "out_state", "out_code", "out_truncated",
 )  # fmt: skip
 """Every field of the handle, in constructor order."""

@@ -61,8 +61,17 @@ that ``import tvc_gym`` sets (threads sleep between kernels): the flight model's
 _STAMP = "tvc_gym_kernels.json"
 
 
+def _sources(directory: Path) -> dict[str, Path]:
+    """Every physics module under ``directory``, keyed by its dotted name inside the package."""
+    return {
+        ".".join(path.relative_to(directory).with_suffix("").parts): path
+        for path in sorted(directory.rglob("*.py"))
+        if "__pycache__" not in path.parts
+    }
+
+
 def _physics_imports(source: Path, names: set[str]) -> set[str]:
-    """Sibling physics modules that ``source`` imports (``tvc_gym.physics.<name>``)."""
+    """Physics modules that ``source`` imports, as dotted names inside ``tvc_gym.physics``."""
     found = set()
     tree = ast.parse(source.read_text())
     for node in ast.walk(tree):  # imports for type checking only never reach compiled code
@@ -72,25 +81,29 @@ def _physics_imports(source: Path, names: set[str]) -> set[str]:
         if isinstance(node, ast.ImportFrom) and node.module:
             parts = node.module.split(".")
             if parts[:2] == ["tvc_gym", "physics"]:
-                if len(parts) > 2:
-                    found.add(parts[2])
-                else:
-                    found.update(alias.name for alias in node.names)
+                inner = ".".join(parts[2:])
+                if inner:
+                    found.add(inner)
+                for alias in node.names:  # ``from tvc_gym.physics.wind import field``
+                    found.add(f"{inner}.{alias.name}" if inner else alias.name)
         elif isinstance(node, ast.Import):
             for alias in node.names:
                 parts = alias.name.split(".")
                 if parts[:2] == ["tvc_gym", "physics"] and len(parts) > 2:
-                    found.add(parts[2])
+                    found.add(".".join(parts[2:]))
     return found & names
 
 
 def module_digests(directory: Path) -> dict[str, str]:
     """Per physics module: a hash of its source and of the physics modules it imports, transitively.
 
-    A module's compiled kernels can inline code from exactly that closure, so its cache is stale
-    when, and only when, this digest changes.
+    Modules are keyed by their dotted name inside the package (``"simulator"``,
+    ``"wind.field"``); the walk covers every subpackage. A module's compiled kernels can inline
+    code from exactly that closure, so its cache is stale when, and only when, this digest
+    changes. The set of names is part of each digest's input through the closure, so a module
+    moved to another folder changes the digests of its importers.
     """
-    sources = {path.stem: path for path in sorted(directory.glob("*.py"))}
+    sources = _sources(directory)
     names = set(sources)
     imports = {name: _physics_imports(path, names) for name, path in sources.items()}
     digests = {}
@@ -108,8 +121,17 @@ def module_digests(directory: Path) -> dict[str, str]:
     return digests
 
 
+def cache_files(directory: Path) -> list[Path]:
+    """The numba cache files (index and data) of every module under ``directory``."""
+    return [
+        path
+        for cache_dir in sorted(directory.rglob("__pycache__"))
+        for path in (*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc"))
+    ]
+
+
 def invalidate_stale_cache(package_dir: Path | None = None) -> bool:
-    """Delete every physics numba cache file if any physics module's code (or callees) changed.
+    """Delete every physics numba cache file (subfolders too) if any module or callee changed.
 
     Args:
         package_dir: the ``tvc_gym/physics`` directory (default: this module's directory).
@@ -130,10 +152,9 @@ def invalidate_stale_cache(package_dir: Path | None = None) -> bool:
         if previous == current:
             return False
         removed = False
-        if cache_dir.is_dir():
-            for cached in (*cache_dir.glob("*.nbi"), *cache_dir.glob("*.nbc")):
-                cached.unlink(missing_ok=True)
-                removed = True
+        for cached in cache_files(directory):
+            cached.unlink(missing_ok=True)
+            removed = True
         cache_dir.mkdir(exist_ok=True)
         stamp.write_text(json.dumps(current, indent=0, sort_keys=True))
         return removed

@@ -45,7 +45,7 @@ from tvc_gym.physics.params import PARAMS_DTYPE
 from tvc_gym.physics.propulsion import rotor_speed_target
 
 if TYPE_CHECKING:
-    from tvc_gym.physics.wind import WindField
+    from tvc_gym.physics.wind.field import WindField
 
 
 @jit
@@ -264,7 +264,8 @@ class Simulator:
             (default: all of them, one RK4 step per control step; 1 integrates the rigid body
             every ``dt_s``, 2.8x slower and ~15x more accurate: see ``model`` for the figures).
             The rigid step ``rigid_substeps * dt_s`` may not exceed 0.05 s.
-        wind: optional ``tvc_gym.physics.wind.WindField`` for the same N and control step. Each
+        wind: optional ``tvc_gym.physics.wind.field.WindField`` for the same N and control step.
+        Each
             ``step`` first has it fill ``wind_ned_m_s`` and ``gust_rates_body_rad_s`` at the
             current state; without it those arrays keep whatever the caller puts there (zeros:
             still air).

@@ -16,7 +16,7 @@ import shlex
 import sys
 from collections.abc import Sequence
 
-from tvc_gym.config import ConfigError
+from tvc_gym.config.vehicle import ConfigError
 from tvc_gym.sysid import cli, preset, wind_tunnel
 from tvc_gym.sysid.cli import PROG
 from tvc_gym.sysid.logs import LogError

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tvc_gym.config import VehicleConfig
+from tvc_gym.config.vehicle import VehicleConfig
 from tvc_gym.sysid import examples, fit, pendulum, preset, wind_tunnel
 from tvc_gym.sysid.logs import read_log, write_log
 from tvc_gym.sysid.signals import IOData, lowpass_zero_phase, resample_uniform, sample_period_s

@@ -3,7 +3,8 @@
 A new preset is a copy of a base preset (a shipped name such as ``tvc_av``, or a file) with some
 values replaced. Every replaced value is written as ``{value: ..., source: "identified (...): ...;
 command: ..."}``, so ``Vehicle.provenance`` tells identified numbers from the base's estimates and
-says how to reproduce them. The result is validated with ``tvc_gym.config.parse_vehicle`` before
+says how to reproduce them. The result is validated with ``tvc_gym.config.vehicle.parse_vehicle``
+before
 anything is written.
 
 What maps where:
@@ -35,8 +36,8 @@ from typing import Any, Literal
 
 import yaml
 
-from tvc_gym.config import parse_vehicle
-from tvc_gym.config_yaml import load_yaml
+from tvc_gym.config.reading import load_yaml
+from tvc_gym.config.vehicle import parse_vehicle
 from tvc_gym.data import AERO_TABLE_SUFFIX, vehicles_dir
 from tvc_gym.sysid.fit import FirstOrderResult, SecondOrderResult
 from tvc_gym.sysid.pendulum import InertiaSummary

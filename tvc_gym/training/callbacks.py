@@ -1,7 +1,7 @@
 """SB3 callbacks of ``scripts/train.py``: evaluation (best model kept), checkpoints, progress, CSV.
 
 - ``EvaluationCallback`` every ``every_steps`` env steps flies the current deterministic policy on
-  fixed eval seeds with the benchmark runner (``tvc_gym.benchmark.runner.run_agent``, the same
+  fixed eval seeds with the benchmark runner (``tvc_gym.evaluation.rollouts.run_agent``, the same
   episodes each time), behind a frozen copy of the training ``VecNormalize`` statistics; it keeps
   the best model in ``best/`` (``best_by="failure_rate"``: the lowest failure rate, ties broken by
   the higher mean return; ``"return"``: the highest mean return) and appends a row to
@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from tvc_gym.benchmark.metrics import episode_metrics
-from tvc_gym.benchmark.runner import run_agent
-from tvc_gym.benchmark.suite import MetricSettings
+from tvc_gym.evaluation.metrics import episode_metrics
+from tvc_gym.evaluation.rollouts import run_agent
+from tvc_gym.evaluation.suite import MetricSettings
 
 __all__ = [
     "CSV_COLUMNS",
@@ -48,7 +48,8 @@ CSV_COLUMNS = (
 def observation_metadata(env: Any) -> dict[str, Any] | None:
     """``{"source", "fields"}`` of a tvc-gym env's observation (None for other envs).
 
-    Recorded in ``model.json`` so that ``agents.policy.load_policy`` can feed a model the fields
+    Recorded in ``model.json`` so that ``tvc_gym.agents.policy.load_policy`` can feed a model the
+    fields
     it was trained on from an env that observes more (the benchmark's default layout).
     """
     inner = getattr(env, "unwrapped", env)
@@ -185,7 +186,7 @@ class EvaluationCallback(BaseCallback):
         hook = None
         self.evaluations += 1
         if self.record_every and self.evaluations % self.record_every == 0:
-            from tvc_gym.benchmark.recording import EpisodeRecorder
+            from tvc_gym.evaluation.recording import EpisodeRecorder
 
             hook = EpisodeRecorder(self.eval_env, self.algorithm)
         batch = run_agent(self.eval_env, agent, seed=self.seed, agent_name=self.algorithm,
@@ -203,7 +204,7 @@ class EvaluationCallback(BaseCallback):
                 self.observation, eval_return_mean=mean_return, eval_failure_rate=failure_rate,
             )  # fmt: skip
         if hook is not None:
-            from tvc_gym.benchmark.recording import save_recordings
+            from tvc_gym.evaluation.recording import save_recordings
 
             path = self.run_dir / "recordings" / f"eval_{self.num_timesteps:010d}.rrd"
             save_recordings(path, {self.algorithm: hook.rollout()}, self.record_episodes)

@@ -15,8 +15,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, Strict, ValidationError
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_yaml import ConfigError, load_yaml, validation_problems
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import ConfigError, load_yaml, validation_problems
 
 __all__ = [
     "ALGORITHMS",

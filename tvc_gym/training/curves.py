@@ -24,7 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tvc_gym.benchmark.plots import save_figure  # noqa: E402
+from tvc_gym.evaluation.plots import save_figure  # noqa: E402
 
 __all__ = ["PANELS", "load_curve", "main", "plot_curves"]
 

@@ -1,7 +1,8 @@
 """SB3 algorithm factory: PPO, SAC or TD3 on the native vector env, from a ``TrainConfig``.
 
 The env chain is ``VecNormalize(VecMonitor(Sb3VecEnv(gym.make_vec(id, num_envs))))``: one
-compiled engine steps every row (``agents.sb3``), ``VecMonitor`` keeps the episode statistics and
+compiled engine steps every row (``tvc_gym.training.sb3_vecenv``), ``VecMonitor`` keeps the episode
+statistics and
 ``VecNormalize`` scales observations (SI units) and rewards. Row i is seeded ``seed + i`` once, at
 the first reset; later episodes continue each row's episode stream.
 """
@@ -50,7 +51,7 @@ def make_training_env(config: TrainConfig):
     """``VecNormalize(VecMonitor(Sb3VecEnv(...)))`` seeded with ``config.seed``."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.sb3 import Sb3VecEnv
+    from tvc_gym.training.sb3_vecenv import Sb3VecEnv
 
     venv = Sb3VecEnv(make_vector_env(config, config.env.num_envs))
     venv.seed(config.seed)

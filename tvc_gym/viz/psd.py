@@ -18,14 +18,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy.signal import welch
 
-from tvc_gym.physics.wind import generate_turbulence
-from tvc_gym.physics.wind_mil import scale_lengths_and_intensities
-from tvc_gym.physics.wind_params import (
+from tvc_gym.physics.wind.field import generate_turbulence
+from tvc_gym.physics.wind.mil import scale_lengths_and_intensities
+from tvc_gym.physics.wind.params import (
     DEFAULT_AIRSPEED_MIN_M_S,
     DEFAULT_WINGSPAN_M,
     filter_lengths,
 )
-from tvc_gym.physics.wind_spectra import temporal_spectra
+from tvc_gym.physics.wind.spectra import temporal_spectra
 
 __all__ = ["plot_psd", "turbulence_psd_figure"]
 

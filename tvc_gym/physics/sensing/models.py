@@ -1,6 +1,6 @@
 """Sensor error models as numba kernels: IMU, magnetometer, barometer, pitot, delay lines.
 
-One sample of each sensor for one vehicle; ``tvc_gym.physics.sensors`` composes them into the
+One sample of each sensor for one vehicle; ``tvc_gym.physics.sensing.suite`` composes them into the
 per-vehicle measurement and owns the arrays. Parameters are one ``SENSOR_PARAMS_DTYPE`` record
 ``p`` (read as ``p["field"]``), per-vehicle float state ``dyn`` (layout ``D_*`` of
 ``sensors_params``) and the vehicle's row of random streams (``tvc_gym.physics.rng``, one
@@ -31,7 +31,7 @@ from tvc_gym.physics.atmosphere import (
     pressure_altitude_scalar,
 )
 from tvc_gym.physics.rng import next_normal
-from tvc_gym.physics.sensors_params import (
+from tvc_gym.physics.sensing.params import (
     BARO,
     D_BARO_BIAS,
     D_BARO_LAG,

@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from tvc_gym.benchmark.metrics import METRICS
+from tvc_gym.evaluation.metrics import METRICS
 
 __all__ = ["TABLE_KEYS", "markdown_table", "to_json", "write_csv", "write_json"]
 

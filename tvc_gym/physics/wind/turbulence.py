@@ -30,7 +30,7 @@ import numpy as np
 
 from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.rng import next_normal
-from tvc_gym.physics.turbulence_filters import (
+from tvc_gym.physics.wind.filters import (
     CACHE_SIZE,
     SCRATCH,
     SECTION,
@@ -41,7 +41,7 @@ from tvc_gym.physics.turbulence_filters import (
     channel_output,
     modal_channel,
 )
-from tvc_gym.physics.wind_mil import FT_M, turbulence_scales_ft
+from tvc_gym.physics.wind.mil import FT_M, turbulence_scales_ft
 
 MODEL_NONE = 0
 MODEL_DRYDEN = 1

@@ -14,7 +14,7 @@ Example (``configs/benchmark/default.yaml``)::
       - {name: eval_moderate, episodes: 16, seed: 2000, wind: moderate, randomization: eval}
 
 Unknown keys are errors; every problem is reported at once in one ``ConfigError`` line
-``<dotted.key>: <what is wrong>, allowed <range>, got <value>`` (``tvc_gym.config_yaml``).
+``<dotted.key>: <what is wrong>, allowed <range>, got <value>`` (``tvc_gym.config.reading``).
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, Strict, ValidationError, model_validator
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_yaml import (
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
@@ -66,7 +66,7 @@ class Scenario(_Frozen):
     randomization: Literal["none", "train", "eval"] = "none"
     overrides: dict[str, Any] = Field(
         default_factory=dict,
-        json_schema_extra={"allowed": "a mapping of env keys (tvc_gym.config_env)"},
+        json_schema_extra={"allowed": "a mapping of env keys (tvc_gym.envs.config)"},
     )
 
     def env_overrides(self) -> dict[str, Any]:
@@ -78,7 +78,7 @@ class Scenario(_Frozen):
 
 
 class MetricSettings(_Frozen):
-    """Settings of the metrics (``tvc_gym.benchmark.metrics``) and their confidence intervals."""
+    """Settings of the metrics (``tvc_gym.evaluation.metrics``) and their confidence intervals."""
 
     cvar_alpha: Annotated[float, Strict()] = Field(
         default=0.9, gt=0.0, lt=1.0, description="[-] CVaR level: mean of the worst 1 - alpha"

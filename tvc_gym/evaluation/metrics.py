@@ -41,9 +41,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tvc_gym.benchmark.runner import EpisodeBatch
-from tvc_gym.benchmark.suite import MetricSettings
 from tvc_gym.envs import tasks as tk
+from tvc_gym.evaluation.rollouts import EpisodeBatch
+from tvc_gym.evaluation.suite import MetricSettings
 
 __all__ = ["METRICS", "MetricInfo", "aggregate", "cvar", "episode_metrics"]
 

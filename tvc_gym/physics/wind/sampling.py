@@ -1,7 +1,7 @@
 """Turbulence records at a constant height and airspeed: ``generate_turbulence``.
 
 The same kernels and random stream ("wind") as ``wind.WindField``; for verification against the
-MIL spectra and other implementations, and for plots. Re-exported by ``tvc_gym.physics.wind``.
+MIL spectra and other implementations, and for plots. Re-exported by ``tvc_gym.physics.wind.field``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,14 @@ import numpy as np
 
 from tvc_gym.physics._jit import jit
 from tvc_gym.physics.rng import seed_streams
-from tvc_gym.physics.turbulence import (
+from tvc_gym.physics.wind.params import (
+    DEFAULT_AIRSPEED_MIN_M_S,
+    DEFAULT_WINGSPAN_M,
+    NDIAG,
+    STREAM,
+    turbulence_record,
+)
+from tvc_gym.physics.wind.turbulence import (
     MODEL_DRYDEN_DISCRETE,
     MODELS,
     NS,
@@ -22,13 +29,6 @@ from tvc_gym.physics.turbulence import (
     OUT,
     YEAGER_GUARD_RATIO,
     turbulence_step,
-)
-from tvc_gym.physics.wind_params import (
-    DEFAULT_AIRSPEED_MIN_M_S,
-    DEFAULT_WINGSPAN_M,
-    NDIAG,
-    STREAM,
-    turbulence_record,
 )
 
 __all__ = ["Turbulence", "coarse_step_warning", "generate_turbulence"]

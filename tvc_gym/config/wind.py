@@ -1,6 +1,6 @@
 """Wind configuration: frozen pydantic models, parsed once from YAML (``docs/wind.md``).
 
-The same conventions as ``tvc_gym.config``: SI units in the key, directions in degrees in
+The same conventions as ``tvc_gym.config.vehicle``: SI units in the key, directions in degrees in
 ``*_deg`` keys (exposed as ``*_rad``), unknown keys rejected, every problem reported at once in a
 ``ConfigError`` line ``<dotted.key>: <what is wrong>, allowed <range>, got <value>``; numbers may be
 ``{value, source}`` wrappers.
@@ -30,8 +30,8 @@ from pydantic import (
     model_validator,
 )
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_yaml import (
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
@@ -39,8 +39,8 @@ from tvc_gym.config_yaml import (
     split_provenance,
     validation_problems,
 )
-from tvc_gym.physics.wind_mil import SEVERITY_INDEX, SEVERITY_INDEX_DEFAULT, W20_M_S
-from tvc_gym.physics.wind_params import DEFAULT_AIRSPEED_MIN_M_S, DEFAULT_WINGSPAN_M
+from tvc_gym.physics.wind.mil import SEVERITY_INDEX, SEVERITY_INDEX_DEFAULT, W20_M_S
+from tvc_gym.physics.wind.params import DEFAULT_AIRSPEED_MIN_M_S, DEFAULT_WINGSPAN_M
 
 __all__ = [
     "GustConfig",

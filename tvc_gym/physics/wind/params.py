@@ -2,7 +2,7 @@
 
 One record of ``WIND_DTYPE`` per vehicle (SI units, radians, MIL-F-8785C-convention scale lengths)
 plus a (G, GUST_COLUMNS) array of its discrete gusts. Kernels read fields by subscript
-(``p["turb_model"]``). ``pack_wind`` reads a ``tvc_gym.config_wind.WindConfig`` by attribute (the
+(``p["turb_model"]``). ``pack_wind`` reads a ``tvc_gym.config.wind.WindConfig`` by attribute (the
 physics package does not import the configuration layer); ``turbulence_record`` packs plain values
 (``generate_turbulence``).
 """
@@ -15,17 +15,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tvc_gym.physics.turbulence import MODELS
-from tvc_gym.physics.wind_mil import (
+from tvc_gym.physics.wind.mil import (
     SHEAR_Z0_FT,
     SPECS,
     severity_from_intensity,
     spec_lengths,
     w20_from_intensity,
 )
+from tvc_gym.physics.wind.turbulence import MODELS
 
 if TYPE_CHECKING:
-    from tvc_gym.config_wind import WindConfig
+    from tvc_gym.config.wind import WindConfig
 
 F8 = np.float64
 I8 = np.int64

@@ -35,8 +35,8 @@ from pydantic import (
     model_validator,
 )
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_yaml import (
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,

@@ -53,7 +53,7 @@ from tvc_gym.physics.frames import (
     quaternion_from_dcm_scalar,
     quaternion_multiply_scalar,
 )
-from tvc_gym.physics.sensors_params import O_ACCEL, O_CAS, O_GYRO, O_MAG
+from tvc_gym.physics.sensing.params import O_ACCEL, O_CAS, O_GYRO, O_MAG
 
 __all__ = [
     "E_B",

@@ -1,7 +1,8 @@
 """Environment configuration: task, actions, observations, rewards, termination, randomization.
 
 Frozen pydantic models, parsed once (``load_env_config``). Conventions follow
-``tvc_gym.config``: SI units in the names, degrees only in ``*_deg`` fields (exposed as ``*_rad``
+``tvc_gym.config.vehicle``: SI units in the names, degrees only in ``*_deg`` fields (exposed as
+``*_rad``
 properties), unknown keys rejected, every problem reported at once in a ``ConfigError`` line
 ``<dotted.key>: <what is wrong>, allowed <range>, got <value>``.
 
@@ -27,19 +28,19 @@ from pydantic import (
     model_validator,
 )
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_sensors import EstimatorConfig, SensorsConfig
-from tvc_gym.config_wind import WindConfig
-from tvc_gym.config_yaml import (
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.randomization import RANDOMIZATION_SETS, RandomizationConfig
+from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
     validation_problems,
 )
+from tvc_gym.config.sensors import EstimatorConfig, SensorsConfig
+from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs.layout import SOURCES, feature_names
 from tvc_gym.envs.presets import PRESETS, TASK_DEFAULTS
-from tvc_gym.randomization import RANDOMIZATION_SETS, RandomizationConfig
 
 __all__ = [
     "PRESETS",

@@ -19,29 +19,29 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tvc_gym.config_env import EnvConfig, default_fields
-from tvc_gym.config_wind import WindConfig
+from tvc_gym.config.randomization import wind_config
+from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs import actions as act
-from tvc_gym.envs import kernels as kn
+from tvc_gym.envs import observe as kn
 from tvc_gym.envs import tasks as tk
 from tvc_gym.envs import workspace
+from tvc_gym.envs.config import EnvConfig, default_fields
+from tvc_gym.envs.engine_step import OK, engine_step, reset_observation, set_outputs
 from tvc_gym.envs.layout import ACTION_NAMES, F_PREV_ACTION, NUM_MEASURED, ObservationLayout
 from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
-from tvc_gym.envs.step_kernel import OK, engine_step, reset_observation, set_outputs
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
 from tvc_gym.physics.actuators import discretize_servos
-from tvc_gym.physics.estimator import NOUT_ESTIMATE, AttitudeEstimator
 from tvc_gym.physics.rng import next_uniform, seed_streams
-from tvc_gym.physics.sensors import SensorSuite
-from tvc_gym.physics.sensors_params import NOUT
+from tvc_gym.physics.sensing.estimator import NOUT_ESTIMATE, AttitudeEstimator
+from tvc_gym.physics.sensing.params import NOUT
+from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.physics.simulator import Simulator
-from tvc_gym.physics.wind import WindField, coarse_step_warning
-from tvc_gym.randomization import wind_config
+from tvc_gym.physics.wind.field import WindField, coarse_step_warning
 
 
 class StepOutputs(NamedTuple):

@@ -1,7 +1,7 @@
 """Packed per-vehicle sensor parameters and the layout of the sensors' per-vehicle state.
 
 ``pack_sensor_params`` turns one sensors configuration per vehicle (a
-``tvc_gym.config_sensors.SensorsConfig``, read by attribute: this module does not import the
+``tvc_gym.config.sensors.SensorsConfig``, read by attribute: this module does not import the
 config layer) into an (N,) record array of ``SENSOR_PARAMS_DTYPE`` for the kernels, with every
 discrete-time coefficient derived once from the configured rates and the control step:
 

@@ -36,9 +36,9 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, Strict, model_validator
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_wind import SteadyWindConfig, TurbulenceConfig, WindConfig
-from tvc_gym.config_yaml import FieldProblems, Problem
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import FieldProblems, Problem
+from tvc_gym.config.wind import SteadyWindConfig, TurbulenceConfig, WindConfig
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.params import AERO_SCALE_NAMES
 
@@ -134,7 +134,8 @@ def _servo_time_constant(servos: tuple[int, ...]) -> tuple[Callable, Callable]:
         return p["servo_time_constant_s"][:, servos[0]].astype(np.float64)
 
     def put(p: np.ndarray, v: np.ndarray) -> None:
-        # Both servo forms keep the same mean delay 2 zeta / wn = tau (tvc_gym.config.ServoConfig).
+        # Both servo forms keep the same mean delay 2 zeta / wn = tau
+        # (tvc_gym.config.vehicle.ServoConfig).
         for s in servos:
             p["servo_time_constant_s"][:, s] = v
             p["servo_natural_frequency_rad_s"][:, s] = 2.0 * p["servo_damping_ratio"][:, s] / v
@@ -236,7 +237,7 @@ lines)."""
 
 
 TURBULENCE_MODELS = ("none", "dryden", "dryden_discrete", "von_karman")
-"""Turbulence models a randomized wind chooses from (``tvc_gym.config_wind``), by index."""
+"""Turbulence models a randomized wind chooses from (``tvc_gym.config.wind``), by index."""
 INTENSITIES = ("light", "moderate", "severe")
 """MIL-F-8785C intensities, by index."""
 Weight = Annotated[float, Strict(), Field(ge=0.0, le=1000.0)]

@@ -2,8 +2,10 @@
 
 ``resolve_agents(["pid", "lqr", "ppo=models/ppo_attitude/model.zip"])`` parses the specs once;
 ``AgentSpec.build(env)`` makes the controller for a scenario env. The classical controllers live
-in ``agents/`` (``agents.pid.PIDController``, ``agents.lqr.LQRController``) and SB3 models are
-wrapped by ``agents.policy.load_policy``; they are imported only when asked for, so this package
+in ``agents/`` (``tvc_gym.agents.pid.PIDController``, ``tvc_gym.agents.lqr.LQRController``) and SB3
+models are
+wrapped by ``tvc_gym.agents.policy.load_policy``; they are imported only when asked for, so this
+package
 itself never depends on ``agents`` (ARCHITECTURE: ``agents`` <- ``scripts``), and a missing
 controller module gives an ``AgentError`` that says so.
 
@@ -89,8 +91,8 @@ def _classical(module: str, class_name: str, issue: str) -> Callable[[Any], Any]
 
 
 BUILTIN_AGENTS: dict[str, Callable[[Any], Any]] = {
-    "pid": _classical("agents.pid", "PIDController", "cascaded PID, docs/baselines.md"),
-    "lqr": _classical("agents.lqr", "LQRController", "LQR baseline, docs/baselines.md"),
+    "pid": _classical("tvc_gym.agents.pid", "PIDController", "cascaded PID, docs/baselines.md"),
+    "lqr": _classical("tvc_gym.agents.lqr", "LQRController", "LQR baseline, docs/baselines.md"),
     "zero": lambda env: ZeroAgent(env.single_action_space.shape[0]),
     "random": lambda env: RandomAgent(env.single_action_space.shape[0]),
 }
@@ -114,9 +116,11 @@ class AgentSpec:
         if self.builtin is not None:
             return BUILTIN_AGENTS[self.builtin](env)
         try:
-            policy = importlib.import_module("agents.policy")
+            policy = importlib.import_module("tvc_gym.agents.policy")
         except ImportError as exc:
-            raise AgentError(f"loading {self.model_path} needs agents.policy: {exc}") from exc
+            raise AgentError(
+                f"loading {self.model_path} needs tvc_gym.agents.policy: {exc}"
+            ) from exc
         return policy.load_policy(self.model_path, env)
 
 

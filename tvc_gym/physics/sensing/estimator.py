@@ -1,7 +1,8 @@
 """On-board AHRS: a batched multiplicative EKF estimating attitude and gyro bias.
 
 The flight computer's attitude estimate from the gyro, accelerometer and magnetometer samples of
-``tvc_gym.physics.sensors.SensorSuite`` (or any recorded data with the same fields), N vehicles
+``tvc_gym.physics.sensing.suite.SensorSuite`` (or any recorded data with the same fields), N
+vehicles
 in one compiled call; the pitot's calibrated airspeed tells it how far to trust gravity's
 direction (in forward flight the specific force includes the flight path's acceleration).
 
@@ -10,8 +11,8 @@ paper's hardware (the UM7 and the VN-100 both run an EKF), it estimates the gyro
 covariance that sets its own gains (fast convergence from a large initial error, then low gain;
 no hand-tuned proportional/integral pair), and its 3-parameter error state on top of a
 quaternion has no singularity anywhere, pitch = +-90 deg included (the vehicle hovers nose up).
-Equations and references: ``tvc_gym.physics.estimator_mekf``; tuning:
-``tvc_gym.config_sensors.EstimatorConfig`` and docs/sensors.md section 7.
+Equations and references: ``tvc_gym.physics.sensing.mekf``; tuning:
+``tvc_gym.config.sensors.EstimatorConfig`` and docs/sensors.md section 7.
 
 Example:
     >>> estimator = AttitudeEstimator(None, num_vehicles=2)
@@ -30,7 +31,8 @@ import numba
 import numpy as np
 
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
-from tvc_gym.physics.estimator_mekf import (
+from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, normalize_quaternion_scalar
+from tvc_gym.physics.sensing.mekf import (
     E_B,
     E_GYRO,
     E_Q,
@@ -38,8 +40,7 @@ from tvc_gym.physics.estimator_mekf import (
     initialize_from_vectors,
     update_vehicle,
 )
-from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, normalize_quaternion_scalar
-from tvc_gym.physics.sensors_params import (
+from tvc_gym.physics.sensing.params import (
     ACCEL,
     MAG,
     NOUT,
@@ -53,7 +54,7 @@ from tvc_gym.physics.sensors_params import (
 )
 
 if TYPE_CHECKING:
-    from tvc_gym.config_sensors import EstimatorConfig
+    from tvc_gym.config.sensors import EstimatorConfig
 
 __all__ = ["ESTIMATOR_PARAMS_DTYPE", "AttitudeEstimator", "EstimatorOutput"]
 
@@ -209,7 +210,7 @@ def estimate_parallel(params, est, cov, work, vec, ready, raw, dt, out):
 
 
 def _default_config():
-    from tvc_gym.config_sensors import EstimatorConfig  # the config layer sits above physics
+    from tvc_gym.config.sensors import EstimatorConfig  # the config layer sits above physics
 
     return EstimatorConfig()
 
@@ -248,7 +249,7 @@ class AttitudeEstimator:
     """The AHRS of N vehicles (one tuning for all; see the module docstring).
 
     Args:
-        config: a ``tvc_gym.config_sensors.EstimatorConfig`` (None: the documented defaults).
+        config: a ``tvc_gym.config.sensors.EstimatorConfig`` (None: the documented defaults).
         num_vehicles: batch size N >= 1.
     """
 

@@ -22,15 +22,15 @@ import numba
 import numpy as np
 
 from tvc_gym.envs import actions as act
-from tvc_gym.envs import kernels as kn
 from tvc_gym.envs import layout as lay
-from tvc_gym.physics import sensors_params as sp
+from tvc_gym.envs import observe as kn
 from tvc_gym.physics._jit import jit, jit_no_refcount, jit_parallel_no_refcount
-from tvc_gym.physics.estimator import estimate_vehicle
 from tvc_gym.physics.model import advance_vehicle
-from tvc_gym.physics.sensors import measure_vehicle
+from tvc_gym.physics.sensing import params as sp
+from tvc_gym.physics.sensing.estimator import estimate_vehicle
+from tvc_gym.physics.sensing.suite import measure_vehicle
 from tvc_gym.physics.simulator import imu_inputs_row
-from tvc_gym.physics.wind import wind_vehicle
+from tvc_gym.physics.wind.field import wind_vehicle
 
 OK = -1
 """``engine_step``: every row advanced."""

@@ -1,7 +1,8 @@
 """Sensor and on-board estimator configuration: frozen pydantic models, parsed once from YAML.
 
 Documented field by field, with the datasheet source of every default, in ``docs/sensors.md``.
-Conventions follow ``tvc_gym.config``: SI units with the unit in the name, angles in ``*_deg``
+Conventions follow ``tvc_gym.config.vehicle``: SI units with the unit in the name, angles in
+``*_deg``
 fields exposed as ``*_rad`` properties, unknown keys rejected, every number plain or
 ``{value, source}``, all problems reported at once in one ``ConfigError``.
 
@@ -26,8 +27,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, PrivateAttr, Strict, ValidationError
 
-from tvc_gym.config_base import FrozenModel
-from tvc_gym.config_yaml import ConfigError, load_yaml, split_provenance, validation_problems
+from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.reading import ConfigError, load_yaml, split_provenance, validation_problems
 
 __all__ = [
     "G0_MG",
@@ -282,7 +283,7 @@ class SensorsConfig(_WithProvenance):
 
 
 class EstimatorConfig(_WithProvenance):
-    """Tuning of the multiplicative EKF (``tvc_gym.physics.estimator``; docs/sensors.md 7).
+    """Tuning of the multiplicative EKF (``tvc_gym.physics.sensing.estimator``; docs/sensors.md 7).
 
     ``mag_declination_deg`` and (for ``mag_update: vector``) ``mag_inclination_deg`` are the
     reference field and must match the site's (``SensorsConfig.magnetometer``'s in simulation).

@@ -18,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from tvc_gym.benchmark.metrics import METRICS  # noqa: E402
-from tvc_gym.benchmark.runner import EpisodeBatch  # noqa: E402
+from tvc_gym.evaluation.metrics import METRICS  # noqa: E402
+from tvc_gym.evaluation.rollouts import EpisodeBatch  # noqa: E402
 
 __all__ = ["BAR_KEYS", "plot_metric_bars", "plot_step_responses"]
 

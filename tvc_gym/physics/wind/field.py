@@ -22,7 +22,7 @@ Randomness: one SplitMix64 stream per vehicle (``rng.seed_streams(seeds, "wind")
 wind depends only on ``seeds[i]`` and its configuration, and a batch equals N single runs.
 
 Example:
-    >>> from tvc_gym.config_wind import parse_wind
+    >>> from tvc_gym.config.wind import parse_wind
     >>> config = parse_wind({"steady": {"speed_m_s": 3.0, "direction_from_deg": 270.0},
     ...                      "turbulence": {"model": "dryden", "intensity": "moderate"}})
     >>> from tvc_gym.physics import state as sx
@@ -50,9 +50,8 @@ from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.frames import rotate_body_to_ned, rotate_ned_to_body
 from tvc_gym.physics.rng import seed_streams
-from tvc_gym.physics.turbulence import MODEL_NONE, NS, NWORK, OUT, turbulence_step
-from tvc_gym.physics.wind_mil import log_shear_speed, one_minus_cosine
-from tvc_gym.physics.wind_params import (
+from tvc_gym.physics.wind.mil import log_shear_speed, one_minus_cosine
+from tvc_gym.physics.wind.params import (
     GUST_AMPLITUDE,
     GUST_COLUMNS,
     GUST_FRAME,
@@ -65,10 +64,11 @@ from tvc_gym.physics.wind_params import (
     describe_record,
     pack_wind,
 )
-from tvc_gym.physics.wind_sampling import Turbulence, coarse_step_warning, generate_turbulence
+from tvc_gym.physics.wind.sampling import Turbulence, coarse_step_warning, generate_turbulence
+from tvc_gym.physics.wind.turbulence import MODEL_NONE, NS, NWORK, OUT, turbulence_step
 
 if TYPE_CHECKING:
-    from tvc_gym.config_wind import WindConfig
+    from tvc_gym.config.wind import WindConfig
 
 __all__ = ["Turbulence", "WindField", "generate_turbulence"]
 

@@ -8,7 +8,7 @@ terms, the termination reason and the time-limit truncation. ``commit_rows`` wri
 states into the simulator's arrays (the per-row equivalent of ``Simulator.reset``).
 ``begin_episodes`` draws the per-episode stream seeds and samples the episodes.
 
-Nothing here allocates; every array is owned by ``tvc_gym.envs.core.Engine``.
+Nothing here allocates; every array is owned by ``tvc_gym.envs.engine.Engine``.
 """
 
 from __future__ import annotations

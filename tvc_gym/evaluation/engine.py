@@ -1,12 +1,12 @@
 """Run a benchmark suite: every agent on every scenario's identical episodes, then the outputs.
 
->>> from tvc_gym.benchmark import load_suite, resolve_agents, run_suite
+>>> from tvc_gym.evaluation import load_suite, resolve_agents, run_suite
 >>> result = run_suite(load_suite("configs/benchmark/default.yaml"), resolve_agents(["pid"]))
 >>> print(result.table())
 
 One vector env per scenario (``episodes`` rows) serves every agent: ``run_agent`` resets it with
 the scenario's seed before each agent, which restarts every row's episode stream, so the agents
-face the same episodes (``tvc_gym.benchmark.runner``).
+face the same episodes (``tvc_gym.evaluation.rollouts``).
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tvc_gym.benchmark.agents import AgentSpec
-from tvc_gym.benchmark.metrics import aggregate, episode_metrics
-from tvc_gym.benchmark.report import markdown_table, to_json, write_csv, write_json
-from tvc_gym.benchmark.runner import EpisodeBatch, make_scenario_env, run_agent
-from tvc_gym.benchmark.suite import SuiteConfig
+from tvc_gym.evaluation.metrics import aggregate, episode_metrics
+from tvc_gym.evaluation.registry import AgentSpec
+from tvc_gym.evaluation.report import markdown_table, to_json, write_csv, write_json
+from tvc_gym.evaluation.rollouts import EpisodeBatch, make_scenario_env, run_agent
+from tvc_gym.evaluation.suite import SuiteConfig
 
 __all__ = ["BenchmarkResult", "run_suite"]
 
@@ -42,7 +42,7 @@ class BenchmarkResult:
         return markdown_table(self.rows)
 
     def document(self) -> dict[str, Any]:
-        """The JSON document (``tvc_gym.benchmark.report``)."""
+        """The JSON document (``tvc_gym.evaluation.report``)."""
         return to_json(self.rows, self.suite, self.agents)
 
     def write(
@@ -56,7 +56,7 @@ class BenchmarkResult:
         if csv_path is not None:
             written.append(write_csv(csv_path, self.rows))
         if plots_dir is not None:
-            from tvc_gym.benchmark.plots import plot_metric_bars, plot_step_responses
+            from tvc_gym.evaluation.plots import plot_metric_bars, plot_step_responses
 
             plots = Path(plots_dir)
             confidence = self.suite.metrics.confidence
@@ -69,7 +69,7 @@ class BenchmarkResult:
                     self.rows, scenario, plots / f"metrics_{scenario}.png", confidence=confidence
                 ))  # fmt: skip
         if rerun_path is not None and self.rollouts:
-            from tvc_gym.benchmark.recording import save_recordings
+            from tvc_gym.evaluation.recording import save_recordings
 
             written.append(save_recordings(rerun_path, self.rollouts, self.suite.record_episodes))
         return written
@@ -105,7 +105,7 @@ def run_suite(
                 controller = controllers[spec.name]
                 hook = None
                 if record and index == 0:
-                    from tvc_gym.benchmark.recording import EpisodeRecorder
+                    from tvc_gym.evaluation.recording import EpisodeRecorder
 
                     hook = EpisodeRecorder(env, spec.name)
                 start = time.perf_counter()

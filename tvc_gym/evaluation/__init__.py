@@ -6,9 +6,9 @@ bootstrap aggregates), ``report`` (markdown, JSON, CSV), ``plots`` (matplotlib),
 (rerun), ``agents`` (agent specs), ``run`` (the whole suite).
 """
 
-from tvc_gym.benchmark.agents import AgentError, AgentSpec, resolve_agents
-from tvc_gym.benchmark.run import BenchmarkResult, run_suite
-from tvc_gym.benchmark.suite import SuiteConfig, flag_suite, load_suite
+from tvc_gym.evaluation.engine import BenchmarkResult, run_suite
+from tvc_gym.evaluation.registry import AgentError, AgentSpec, resolve_agents
+from tvc_gym.evaluation.suite import SuiteConfig, flag_suite, load_suite
 
 __all__ = [
     "AgentError",

@@ -9,7 +9,7 @@ Timing: ``measure`` is called once per control step, after the physics step. A s
 ``rate_hz`` is lower samples every ``control_rate / rate_hz`` steps (an integer, checked) and holds
 its last sample in between (zero-order hold); ``latency_samples`` delays its output by that many
 of its own samples. The first measurement after ``reset`` fills the delay lines (no start-up
-transient). Models and defaults: ``tvc_gym.physics.sensors_models`` and ``docs/sensors.md``.
+transient). Models and defaults: ``tvc_gym.physics.sensing.models`` and ``docs/sensors.md``.
 
 Example:
     >>> from tvc_gym.physics.simulator import Simulator
@@ -39,7 +39,7 @@ from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_p
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 from tvc_gym.physics.frames import rotate_ned_to_body
 from tvc_gym.physics.rng import seed_streams
-from tvc_gym.physics.sensors_models import (
+from tvc_gym.physics.sensing.models import (
     baro_sample,
     delay_fill,
     delay_push,
@@ -48,7 +48,7 @@ from tvc_gym.physics.sensors_models import (
     mag_sample,
     pitot_sample,
 )
-from tvc_gym.physics.sensors_params import (
+from tvc_gym.physics.sensing.params import (
     ACCEL,
     BARO,
     C_COUNT,
@@ -83,7 +83,7 @@ from tvc_gym.physics.sensors_params import (
 )
 
 if TYPE_CHECKING:
-    from tvc_gym.config_sensors import SensorsConfig
+    from tvc_gym.config.sensors import SensorsConfig
 
 __all__ = ["PARALLEL_MIN_VEHICLES", "SENSOR_NAMES", "SensorReadings", "SensorSuite"]
 
@@ -258,7 +258,7 @@ def _reset_rows(params, dyn, clock, lines, streams, rows):
 
 
 def _default_config():
-    from tvc_gym.config_sensors import SensorsConfig  # the config layer sits above physics
+    from tvc_gym.config.sensors import SensorsConfig  # the config layer sits above physics
 
     return SensorsConfig()
 
@@ -277,7 +277,7 @@ class SensorSuite:
     """The sensors of N vehicles (see the module docstring).
 
     Args:
-        config: a ``tvc_gym.config_sensors.SensorsConfig`` for every vehicle (None: defaults).
+        config: a ``tvc_gym.config.sensors.SensorsConfig`` for every vehicle (None: defaults).
         num_vehicles: batch size N >= 1.
         control_dt_s: the interval between ``measure`` calls [s].
 

@@ -4,7 +4,7 @@ A scenario is ``episodes`` rows of ``gym.make_vec(env_id, num_envs=episodes, ove
 reset with ``seed`` (row i gets ``seed + i``). Each row's first episode is recorded until it
 terminates or truncates; the vector env's same-step autoreset starts a new episode on that row,
 which is ignored (its actions are computed but not recorded). Before each agent the env is reset
-with the same seed, which restarts every row's episode stream (``tvc_gym.envs.core``): start
+with the same seed, which restarts every row's episode stream (``tvc_gym.envs.engine``): start
 state, reference, sampled vehicle, wind and sensor noise are identical for every agent, bit for
 bit (tested).
 
@@ -33,7 +33,7 @@ __all__ = ["Agent", "EpisodeBatch", "make_scenario_env", "run_agent"]
 
 
 class Agent(Protocol):
-    """The batched controller interface of ``agents.base`` (``reset``, ``act``)."""
+    """The batched controller interface of ``tvc_gym.agents.base`` (``reset``, ``act``)."""
 
     def reset(self, num_envs: int, info: Mapping[str, Any] | None = None) -> None:
         """Clear the internal state of every row."""

@@ -1,0 +1,1 @@
+"""Configuration: schemas, YAML reading with provenance, and packing into physics records."""

@@ -1,0 +1,1 @@
+"""Sensing: IMU, magnetometer, barometer, pitot models and the attitude estimator (AHRS)."""

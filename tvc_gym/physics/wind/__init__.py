@@ -1,0 +1,1 @@
+"""Wind: steady wind, shear, gusts and turbulence (Dryden, von Karman) at each vehicle."""
