@@ -6,7 +6,7 @@ Importing the package registers the Gymnasium ids ``TvcGym/AttitudeTracking-v0``
 It also sets ``OMP_WAIT_POLICY=PASSIVE`` unless the variable is already set: numba's OpenMP
 threading layer otherwise spin-waits between parallel kernels, and an env step interleaves several
 (physics, sensors, AHRS) with Python, which on a loaded 2-core machine slowed a 64-vehicle step
-from 0.3 ms to 13-18 ms (measured, docs/envs.md section 12). Set it before importing to override.
+from 0.3 ms to 13-18 ms (measured, benchmarks/README.md). Set it before importing to override.
 """
 
 import os

@@ -6,7 +6,7 @@ sine and cosine of both gimbal angles four times, of the reference's half Euler 
 of the AHRS's rotations twice. glibc's ``atan2`` is correctly rounded at the price of an
 extra-precision evaluation with table lookups: profiled on the vector env (random actions, 50
 steps after each reset, one thread), glibc's ``atan2`` and ``sincos`` took ~8 % and ~5 % of the
-step's compiled time (docs/envs.md section 12.1d). These are the classic fdlibm routines (Sun
+step's compiled time (benchmarks/README.md, 12.1d). These are the classic fdlibm routines (Sun
 Microsystems, 1993; the same in FreeBSD's and musl's libm and Java's ``StrictMath``), designed to
 below 1 ulp, written with plain float arithmetic (no FMA contraction: numba compiles without
 fast-math), so they give the same bits on every platform, where the libm of another system may

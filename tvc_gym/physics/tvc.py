@@ -170,7 +170,7 @@ def gimbal_deflection(gimbal_pitch_rad, gimbal_yaw_rad):
         Deflection angle [rad], in [0, pi].
     """
     # libm here, not ``elementary`` as in the step's other trigonometry: only the cone limit
-    # evaluates this, rarely (docs/envs.md section 12.1d).
+    # evaluates this, rarely (benchmarks/README.md, section 12.1d).
     ct = math.cos(gimbal_pitch_rad)
     st = math.sin(gimbal_pitch_rad)
     ce = math.cos(gimbal_yaw_rad)
