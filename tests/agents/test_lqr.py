@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 from tvc_gym.agents.base import ControlContext
-from tvc_gym.agents.evaluation import run_suite, step_metrics
 from tvc_gym.agents.lqr import LQRConfig, LQRController
 from tvc_gym.agents.margins import closed_loop_eigenvalues, lqr_loops, pid_loops
 from tvc_gym.agents.pid import PIDController
@@ -14,6 +13,8 @@ from tvc_gym.agents.pid import PIDController
 import tvc_gym  # noqa: F401  (registers the env ids)
 from tvc_gym.envs.config import default_fields, load_env_config
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
+from tvc_gym.evaluation import AgentSpec, run_suite
+from tvc_gym.evaluation.scenarios import scenario_suite
 
 
 def _context(vehicle: str, task: str) -> ControlContext:
@@ -102,23 +103,24 @@ def test_lqr_config_validation():
 def test_lqr_flies_the_nominal_suites():
     """Nominal vehicle, still air, the task's reference mix: every episode completes."""
     for task, n in (("attitude_tracking", 8), ("hover", 4)):
-        result = run_suite(LQRController.from_env, task, "nominal", n, seed=100, record=False)
-        assert result.completed.all(), (task, result.reason)
+        suite = scenario_suite(task, "nominal", n, seed=100)
+        row = run_suite(suite, [AgentSpec("lqr", LQRController.from_env)]).rows[0]
+        assert row["failure_rate"] == 0.0, (task, row["failure_reasons"])
 
 
 def test_model_based_lqr_yaw_step_response():
     """The Bryson design (``LQRConfig()``), true-state observations: a yaw step rises in under
     1.2 s (the 3 rad/s critically damped prefilter sets it: 1.12 s from 10 to 90 %), overshoots
     under 20 % and ends within 0.5 deg (servo deadband and backlash 0.2 deg each)."""
-    result = run_suite(lambda env: LQRController.from_env(env, config=LQRConfig()),
-                       "attitude_tracking", "step_yaw", 6, seed=7,
-                       overrides={"observation": {"source": "true"}})  # fmt: skip
-    assert result.completed.all()
-    m = step_metrics(result, axis=2)
-    assert m.episodes >= 2
-    assert m.rise_time_s < 1.2
-    assert m.overshoot_pct < 20.0
-    assert m.steady_state_error_deg < 0.5
+    suite = scenario_suite("attitude_tracking", "step_yaw", 6, seed=7,
+                           overrides={"observation": {"source": "true"}})  # fmt: skip
+    agent = AgentSpec("lqr", lambda env: LQRController.from_env(env, config=LQRConfig()))
+    row = run_suite(suite, [agent]).rows[0]
+    assert row["failure_rate"] == 0.0
+    assert row["rise_time_s_n"] >= 2
+    assert row["rise_time_s"] < 1.2
+    assert row["overshoot_pct"] < 20.0
+    assert row["steady_state_error_deg"] < 0.5
 
 
 def test_closed_loop_obeys_the_separation_principle(controllers):

@@ -6,7 +6,6 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from tvc_gym.agents.base import ControlContext
-from tvc_gym.agents.evaluation import run_suite, step_metrics
 from tvc_gym.agents.gains import gains_for
 from tvc_gym.agents.limits import ActuatorLimits, tilt_error
 from tvc_gym.agents.pid import PIDController
@@ -18,6 +17,8 @@ from tvc_gym.analysis.linearize import linearize
 from tvc_gym.config.reading import ConfigError
 from tvc_gym.envs import actions as act
 from tvc_gym.envs.starts import cached_vehicle
+from tvc_gym.evaluation import AgentSpec, run_suite
+from tvc_gym.evaluation.scenarios import scenario_suite
 from tvc_gym.physics import state as sx
 
 
@@ -155,8 +156,9 @@ def test_autoreset_mask_resets_only_the_finished_rows(tracking_env):
 def test_pid_flies_the_nominal_suites():
     """Nominal vehicle, still air, the task's reference mix: every episode completes."""
     for task, n in (("attitude_tracking", 8), ("hover", 4)):
-        result = run_suite(PIDController.from_env, task, "nominal", n, seed=100, record=False)
-        assert result.completed.all(), (task, result.reason)
+        suite = scenario_suite(task, "nominal", n, seed=100)
+        row = run_suite(suite, [AgentSpec("pid", PIDController.from_env)]).rows[0]
+        assert row["failure_rate"] == 0.0, (task, row["failure_reasons"])
 
 
 def test_model_based_pid_pitch_step_response():
@@ -166,12 +168,12 @@ def test_model_based_pid_pitch_step_response():
     backlash are 0.2 deg each). The overshoot is not the attitude loop's (its linear closed loop
     has 42 deg of phase margin): a pitch step changes the speed the vehicle settles at, and the
     trim deflections scheduled on the filtered airspeed follow it with a lag (measured 19 %)."""
-    result = run_suite(lambda env: PIDController.from_env(env, gains=PIDGains()),
-                       "attitude_tracking", "step_pitch", 6, seed=7,
-                       overrides={"observation": {"source": "true"}})  # fmt: skip
-    assert result.completed.all()
-    m = step_metrics(result, axis=1)
-    assert m.episodes >= 2
-    assert m.rise_time_s < 1.2
-    assert m.overshoot_pct < 25.0
-    assert m.steady_state_error_deg < 0.5
+    suite = scenario_suite("attitude_tracking", "step_pitch", 6, seed=7,
+                           overrides={"observation": {"source": "true"}})  # fmt: skip
+    agent = AgentSpec("pid", lambda env: PIDController.from_env(env, gains=PIDGains()))
+    row = run_suite(suite, [agent]).rows[0]
+    assert row["failure_rate"] == 0.0
+    assert row["rise_time_s_n"] >= 2
+    assert row["rise_time_s"] < 1.2
+    assert row["overshoot_pct"] < 25.0
+    assert row["steady_state_error_deg"] < 0.5

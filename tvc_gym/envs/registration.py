@@ -15,7 +15,10 @@ ENV_IDS = {
     "TvcGym/AttitudeTracking-v0": "attitude_tracking",
     "TvcGym/Hover-v0": "hover",
 }
-"""Registered ids and their presets."""
+"""Registered ids and their presets: the one table of env ids."""
+
+PRESET_ENV_IDS = {preset: env_id for env_id, preset in ENV_IDS.items()}
+"""The inverse of ``ENV_IDS``: preset (task) name -> registered id."""
 
 
 def register_envs() -> None:

@@ -1,8 +1,14 @@
 """Run a benchmark suite: every agent on every scenario's identical episodes, then the outputs.
 
->>> from tvc_gym.evaluation import load_suite, resolve_agents, run_suite
->>> result = run_suite(load_suite("configs/benchmark/default.yaml"), resolve_agents(["pid"]))
+>>> from tvc_gym.evaluation import AgentSpec, load_suite, run_suite
+>>> from tvc_gym.agents.pid import PIDController
+>>> suite = load_suite("configs/benchmark/default.yaml")
+>>> result = run_suite(suite, [AgentSpec("pid", PIDController.from_env)])
 >>> print(result.table())
+
+Agents are factories, ``env -> controller`` (``AgentSpec``); names such as ``"pid"`` resolve
+through ``tvc_gym.evaluation.registry`` once the package that owns them registered them
+(``import tvc_gym.agents.registry``). The engine itself never imports a controller package.
 
 One vector env per scenario (``episodes`` rows) serves every agent: ``run_agent`` resets it with
 the scenario's seed before each agent, which restarts every row's episode stream, so the agents
@@ -86,12 +92,14 @@ def run_suite(
 
     Args:
         suite: The suite.
-        agents: Parsed agent specs (``resolve_agents``).
+        agents: Agent specs, each a label and an ``env -> controller`` factory
+            (``AgentSpec``; ``resolve_agents`` parses names and ``NAME=model.zip``).
         record: Record the first scenario's episodes for rerun (``BenchmarkResult.rollouts``).
         log: Progress messages (e.g. ``print`` to stderr); None: silent.
 
     Raises:
         AgentError: If an agent cannot be built (missing module, incompatible model).
+        ValueError: If the suite's env id is not registered.
     """
     result = BenchmarkResult(suite=suite, agents=[a.name for a in agents])
     for index, scenario in enumerate(suite.scenarios):

@@ -1,21 +1,23 @@
-"""Agent specs for the benchmark: ``pid``, ``lqr``, ``zero``, ``random``, ``NAME=model.zip``.
+"""Agents of the benchmark: factories registered by name, ``NAME=model.zip`` specs, two built-ins.
 
-``resolve_agents(["pid", "lqr", "ppo=models/ppo_attitude/model.zip"])`` parses the specs once;
-``AgentSpec.build(env)`` makes the controller for a scenario env. The classical controllers live
-in ``agents/`` (``tvc_gym.agents.pid.PIDController``, ``tvc_gym.agents.lqr.LQRController``) and SB3
-models are
-wrapped by ``tvc_gym.agents.policy.load_policy``; they are imported only when asked for, so this
-package
-itself never depends on ``agents`` (ARCHITECTURE: ``agents`` <- ``scripts``), and a missing
-controller module gives an ``AgentError`` that says so.
+The engine takes controllers as *factories*, ``env -> controller`` (``AgentSpec``); it never
+imports a controller package. Names used on the command line (``pid``, ``lqr``) are registered
+by the package that owns the controllers::
+
+    from tvc_gym.evaluation.registry import register_agent, register_model_loader
+    register_agent("pid", build_pid, "cascaded PID, docs/baselines.md")
+    register_model_loader(load_policy)  # (path, env) -> controller, for NAME=path/model.zip
+
+``tvc_gym.agents.registry`` does this for PID, LQR and SB3 policies (``tvc-evaluate`` imports
+it); any other package registers its controllers the same way. A Python caller can skip names
+altogether: ``run_suite(suite, [AgentSpec("mine", MyController.from_env)])``.
 
 ``zero`` (hold the action center: the trim commands) and ``random`` (uniform actions, seeded)
-are reference points that need nothing else; tests use them.
+are built in: reference points that need nothing else; tests use them.
 """
 
 from __future__ import annotations
 
-import importlib
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -25,19 +27,28 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "BUILTIN_AGENTS",
     "AgentError",
     "AgentSpec",
     "RandomAgent",
     "ZeroAgent",
+    "agent_names",
+    "parse_agent",
+    "register_agent",
+    "register_model_loader",
     "resolve_agents",
 ]
+
+AgentFactory = Callable[[Any], Any]
+"""``env -> controller``: builds the controller (``reset``, ``act``) for a scenario vector env."""
+
+ModelLoader = Callable[[Path, Any], Any]
+"""``(model path, env) -> controller``: loads a saved model for ``NAME=path`` specs."""
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_.\-]{0,63}$")
 
 
 class AgentError(ValueError):
-    """An agent spec that cannot be resolved (unknown name, missing module or model file)."""
+    """An agent that cannot be resolved or built (unknown name, missing module or model file)."""
 
 
 class ZeroAgent:
@@ -74,61 +85,107 @@ class RandomAgent:
         return self.rng.uniform(-1.0, 1.0, size=(n, self.action_size))
 
 
-def _classical(module: str, class_name: str, issue: str) -> Callable[[Any], Any]:
-    def build(env: Any) -> Any:
-        try:
-            mod = importlib.import_module(module)
-        except ImportError as exc:
-            raise AgentError(
-                f"agent needs module {module} ({issue}), which cannot be imported: {exc}"
-            ) from exc
-        cls = getattr(mod, class_name, None)
-        if cls is None:
-            raise AgentError(f"{module} has no {class_name} ({issue})")
-        return cls.from_env(env)
-
-    return build
+@dataclass(frozen=True)
+class _Registered:
+    factory: AgentFactory
+    description: str
 
 
-BUILTIN_AGENTS: dict[str, Callable[[Any], Any]] = {
-    "pid": _classical("tvc_gym.agents.pid", "PIDController", "cascaded PID, docs/baselines.md"),
-    "lqr": _classical("tvc_gym.agents.lqr", "LQRController", "LQR baseline, docs/baselines.md"),
-    "zero": lambda env: ZeroAgent(env.single_action_space.shape[0]),
-    "random": lambda env: RandomAgent(env.single_action_space.shape[0]),
+_AGENTS: dict[str, _Registered] = {
+    "zero": _Registered(
+        lambda env: ZeroAgent(env.single_action_space.shape[0]), "action 0: hold the trim"
+    ),
+    "random": _Registered(
+        lambda env: RandomAgent(env.single_action_space.shape[0]), "uniform actions, seeded"
+    ),
 }
-"""Agents known by name: ``name -> build(env)``."""
+_MODEL_LOADERS: list[ModelLoader] = []
+
+
+def register_agent(name: str, factory: AgentFactory, description: str = "") -> None:
+    """Make ``factory`` known as ``name`` to ``parse_agent`` (and so to ``tvc-evaluate``).
+
+    Registering the same factory under the same name again does nothing.
+
+    Args:
+        name: A letter, then letters, digits, ``_ . -`` (at most 64).
+        factory: ``env -> controller`` for a scenario vector env.
+        description: One line for listings and error messages.
+
+    Raises:
+        ValueError: For a bad name, a factory that is not callable, or a name already
+            registered with another factory.
+    """
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise ValueError(
+            f"agent name {name!r}: allowed a letter then letters, digits, _ . - (<= 64)"
+        )
+    if not callable(factory):
+        raise ValueError(f"agent {name!r}: factory must be callable (env -> controller)")
+    known = _AGENTS.get(name)
+    if known is not None and known.factory is not factory:
+        raise ValueError(f"agent name {name!r} is already registered ({known.description})")
+    _AGENTS[name] = _Registered(factory, description)
+
+
+def register_model_loader(loader: ModelLoader) -> None:
+    """Set the loader of ``NAME=path/to/model`` specs: ``(path, env) -> controller``.
+
+    Raises:
+        ValueError: If ``loader`` is not callable or another loader is already registered.
+    """
+    if not callable(loader):
+        raise ValueError("model loader must be callable ((path, env) -> controller)")
+    if _MODEL_LOADERS and _MODEL_LOADERS[0] is not loader:
+        raise ValueError(f"a model loader is already registered ({_MODEL_LOADERS[0]!r})")
+    _MODEL_LOADERS[:] = [loader]
+
+
+def agent_names() -> dict[str, str]:
+    """Registered names and their descriptions, built-ins first."""
+    return {name: entry.description for name, entry in _AGENTS.items()}
 
 
 @dataclass(frozen=True)
 class AgentSpec:
-    """A parsed agent: its label and either a built-in name or a model path."""
+    """An agent of a benchmark run: its label and the factory of its controller.
+
+    Attributes:
+        name: Label in the tables and the JSON.
+        factory: ``env -> controller`` (``reset(n, info)``, ``act(obs, info)``).
+    """
 
     name: str
-    builtin: str | None = None
-    model_path: Path | None = None
+    factory: AgentFactory
 
     def build(self, env: Any) -> Any:
         """The controller for ``env`` (a scenario vector env).
 
         Raises:
-            AgentError: If the controller module or the model cannot be loaded.
+            AgentError: If the controller's module cannot be imported (a factory that imports
+                lazily) or a model file does not load; the message names the agent.
         """
-        if self.builtin is not None:
-            return BUILTIN_AGENTS[self.builtin](env)
         try:
-            policy = importlib.import_module("tvc_gym.agents.policy")
+            return self.factory(env)
         except ImportError as exc:
-            raise AgentError(
-                f"loading {self.model_path} needs tvc_gym.agents.policy: {exc}"
-            ) from exc
-        return policy.load_policy(self.model_path, env)
+            raise AgentError(f"agent {self.name!r} cannot be built: {exc}") from exc
+
+
+def _model_factory(path: Path) -> AgentFactory:
+    loader = _MODEL_LOADERS[0]
+
+    def build(env: Any) -> Any:
+        return loader(path, env)
+
+    return build
 
 
 def parse_agent(spec: str) -> AgentSpec:
-    """Parse one spec: a built-in name (``pid``) or ``NAME=path/to/model.zip``.
+    """Parse one spec: a registered name (``zero``, ``pid``) or ``NAME=path/to/model.zip``.
 
     Raises:
-        AgentError: For an unknown name, a bad label or a missing model file.
+        AgentError: For an unknown name, a bad label, a missing model file, or a model spec with
+            no model loader registered.
     """
     text = spec.strip()
     if "=" in text:
@@ -138,24 +195,29 @@ def parse_agent(spec: str) -> AgentSpec:
             raise AgentError(
                 f"agent label {name!r}: allowed a letter then letters, digits, _ . - (<= 64)"
             )
-        if name in BUILTIN_AGENTS:
-            raise AgentError(f"agent label {name!r} is a built-in agent name; choose another")
+        if name in _AGENTS:
+            raise AgentError(f"agent label {name!r} is a registered agent name; choose another")
         if not model.is_file():
             raise AgentError(f"agent {name!r}: model file {str(model)!r} not found")
-        return AgentSpec(name=name, model_path=model)
-    if text in BUILTIN_AGENTS:
-        return AgentSpec(name=text, builtin=text)
-    known = ", ".join(BUILTIN_AGENTS)
+        if not _MODEL_LOADERS:
+            raise AgentError(
+                f"agent {name!r}: no model loader registered for {str(model)!r} "
+                "(tvc_gym.agents.registry registers the SB3 one)"
+            )
+        return AgentSpec(name=name, factory=_model_factory(model))
+    if text in _AGENTS:
+        return AgentSpec(name=text, factory=_AGENTS[text].factory)
+    known = ", ".join(_AGENTS)
     raise AgentError(f"unknown agent {text!r}: allowed {known} or NAME=path/to/model.zip")
 
 
-def resolve_agents(specs: Sequence[str]) -> list[AgentSpec]:
-    """Parse every spec (labels must be distinct).
+def resolve_agents(specs: Sequence[str | AgentSpec]) -> list[AgentSpec]:
+    """Parse every spec (strings through ``parse_agent``; labels must be distinct).
 
     Raises:
-        AgentError: Listing the first bad spec, or duplicate labels.
+        AgentError: Listing the first bad spec, or duplicate labels, or none given.
     """
-    parsed = [parse_agent(s) for s in specs]
+    parsed = [s if isinstance(s, AgentSpec) else parse_agent(s) for s in specs]
     names = [a.name for a in parsed]
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:

@@ -97,7 +97,14 @@ def make_scenario_env(
     overrides: Mapping[str, Any],
     env_config: str | None = None,
 ) -> gym.vector.VectorEnv:
-    """The vector env of a scenario (``episodes`` rows)."""
+    """The vector env of a scenario (``episodes`` rows).
+
+    Raises:
+        ValueError: If ``env_id`` is not a registered gymnasium id.
+    """
+    if env_id not in gym.registry:
+        known = ", ".join(sorted(k for k in gym.registry if k.startswith("TvcGym/")))
+        raise ValueError(f"env {env_id!r} is not registered; allowed {known}")
     kwargs: dict[str, Any] = {"overrides": dict(overrides)}
     if env_config is not None:
         kwargs["config"] = env_config
