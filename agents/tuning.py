@@ -50,12 +50,15 @@ import gymnasium as gym
 import numpy as np
 from scipy.optimize import minimize
 from tvc_gym.agents.base import ControlContext
-from tvc_gym.agents.evaluation import ENV_IDS, true_attitude_error
 from tvc_gym.agents.gains import CONFIG_DIR, load_gain_file, write_gain_file
 from tvc_gym.agents.limits import tilt_error
 from tvc_gym.agents.lqr import LQRConfig, LQRController
 from tvc_gym.agents.pid import PIDController
 from tvc_gym.agents.pid_gains import PIDGains
+
+from tvc_gym.envs.registration import PRESET_ENV_IDS
+from tvc_gym.evaluation.rollouts import attitude_error, reference_attitudes
+from tvc_gym.physics import state as sx
 
 __all__ = ["LQR_KNOBS", "PID_KNOBS", "BatchCost", "apply_knobs", "tune"]
 
@@ -132,7 +135,9 @@ class BatchCost:
 
     def __post_init__(self) -> None:
         overrides = {"vehicle": self.vehicle, **(self.overrides or {})}
-        self.env = gym.make_vec(ENV_IDS[self.task], num_envs=self.episodes, overrides=overrides)
+        self.env = gym.make_vec(
+            PRESET_ENV_IDS[self.task], num_envs=self.episodes, overrides=overrides
+        )
         self.context = ControlContext.from_env(self.env)
         axes = self.env.unwrapped.config.termination.attitude_error_axes
         self.axes = np.array([float(a) for a in axes])
@@ -148,25 +153,29 @@ class BatchCost:
         controller = make_controller(self.context)
         obs, info = env.reset(seed=self.seed)
         controller.reset(n, info)
+        engine = env.unwrapped.engine
+        rows, task = engine.reference.copy(), engine.task.copy()  # the first episodes' references
+        dt = float(env.unwrapped.control_dt_s)
         live = np.ones(n, dtype=bool)
         sq = np.zeros(n)
         count = np.zeros(n)
         chatter = np.zeros(n)
         last = None
-        for _ in range(self.steps):
+        for k in range(self.steps):
             action = controller.act(obs, info)
             if last is not None:
                 chatter[live] += np.sum((action - last) ** 2, axis=1)[live]
             last = action
             obs, _, terminated, truncated, info = env.step(action)
             done = terminated | truncated
-            state, view = info["state"], obs
+            state = info["state"]
             if done.any():
-                state, view = state.copy(), obs.copy()
+                state = state.copy()
                 for i in np.flatnonzero(done):
                     state[i] = info["final_info"]["state"][i]
-                    view[i] = info["final_obs"][i]
-            e = true_attitude_error(self.context, view, state).as_rotvec()
+            # The benchmark's true attitude error (tvc_gym.evaluation.rollouts).
+            q_ref = reference_attitudes(rows, task, (k + 1) * dt)[0]
+            e = attitude_error(q_ref, state[:, sx.Q_BODY_TO_NED])
             if self.task == "hover":  # the tilt: the roll angle grows freely at zero airspeed
                 e = tilt_error(e)
             e = np.degrees(e)
@@ -282,7 +291,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--controller", nargs="+", choices=sorted(CONTROLLERS), default=["pid", "lqr"]
     )
-    parser.add_argument("--task", nargs="+", choices=sorted(ENV_IDS), default=sorted(ENV_IDS))
+    parser.add_argument("--task", nargs="+", choices=sorted(PRESET_ENV_IDS),
+                        default=sorted(PRESET_ENV_IDS))  # fmt: skip
     parser.add_argument("--vehicle", nargs="+", default=["tvc_av"])
     parser.add_argument("--episodes", type=int, default=16)
     parser.add_argument("--budget", type=int, default=24, help="cost evaluations per tuning")

@@ -29,7 +29,14 @@ from tvc_gym.envs import tasks as tk
 from tvc_gym.physics import frames
 from tvc_gym.physics import state as sx
 
-__all__ = ["Agent", "EpisodeBatch", "make_scenario_env", "run_agent"]
+__all__ = [
+    "Agent",
+    "EpisodeBatch",
+    "attitude_error",
+    "make_scenario_env",
+    "reference_attitudes",
+    "run_agent",
+]
 
 
 class Agent(Protocol):
@@ -111,8 +118,17 @@ def make_scenario_env(
     return gym.make_vec(env_id, num_envs=episodes, **kwargs)
 
 
-def _reference(rows: np.ndarray, task: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 4) reference quaternions and (N, 3) offsets [rad] at episode time t."""
+def reference_attitudes(
+    rows: np.ndarray, task: np.ndarray, t: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 4) reference quaternions (body -> NED, scalar first) and (N, 3) offsets [rad] at t.
+
+    Args:
+        rows: (N, 3, NR) the episodes' reference parameters (the engine's ``reference``, copied
+            at the reset).
+        task: (N, NT) the episodes' task rows (the engine's ``task``).
+        t: Episode time [s].
+    """
     n = rows.shape[0]
     q_ref = np.empty((n, 4))
     offsets = np.empty((n, 3))
@@ -171,7 +187,7 @@ def run_agent(
     failed = np.zeros(n, dtype=np.bool_)
     reasons = np.full(n, "", dtype=object)
     alive = np.ones(n, dtype=np.bool_)
-    q_ref, offsets = _reference(rows, task, 0.0)
+    q_ref, offsets = reference_attitudes(rows, task, 0.0)
     error[0] = attitude_error(q_ref, np.asarray(info["state"])[:, sx.Q_BODY_TO_NED])
     reference[0] = offsets
     if on_step is not None:
@@ -187,7 +203,7 @@ def run_agent(
         live = alive.copy()
         actions[k, live] = np.clip(action[live], -1.0, 1.0)
         rewards[k, live] = reward[live]
-        q_ref, offsets = _reference(rows, task, (k + 1) * dt)
+        q_ref, offsets = reference_attitudes(rows, task, (k + 1) * dt)
         err = attitude_error(q_ref, state[:, sx.Q_BODY_TO_NED])
         error[k + 1, live] = err[live]
         reference[k + 1] = offsets
@@ -204,7 +220,7 @@ def run_agent(
         if not alive.any():
             break
     for j in range(k + 1, steps):  # the references past the last end (plots)
-        reference[j + 1] = _reference(rows, task, (j + 1) * dt)[1]
+        reference[j + 1] = reference_attitudes(rows, task, (j + 1) * dt)[1]
     axes = np.asarray(engine.config.termination.attitude_error_axes, dtype=np.bool_)
     return EpisodeBatch(
         agent=agent_name, scenario=scenario, control_dt_s=dt,

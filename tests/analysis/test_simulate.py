@@ -1,20 +1,15 @@
-"""scripts/simulate.py end to end on a short run: figures, CSV time series, both integrators."""
-
-import importlib.util
-from pathlib import Path
+"""tvc-simulate (``tvc_gym.analysis.simulate``) end to end on a short run: figures, CSV, both
+integrators."""
 
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "simulate.py"
+from tvc_gym.analysis import simulate as simulate_module
 
 
 @pytest.fixture(scope="module")
 def simulate():
-    spec = importlib.util.spec_from_file_location("simulate_script", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return simulate_module
 
 
 def _read_csv(path):
