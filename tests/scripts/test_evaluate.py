@@ -124,3 +124,9 @@ def test_missing_controller_module_is_clear(capsys, monkeypatch):
     )  # `import tvc_gym.agents.lqr` fails
     assert main(["--agents", "zero", "lqr", "--episodes", "1", "--quiet"]) == 2
     assert "tvc_gym.agents.lqr" in capsys.readouterr().err
+
+
+def test_unknown_env_id_is_named(capsys):
+    assert main(["--agents", "zero", "--env", "TvcGym/Nope-v0", "--episodes", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "'TvcGym/Nope-v0' is not registered" in err and "TvcGym/Hover-v0" in err
