@@ -123,7 +123,9 @@ def register_agent(name: str, factory: AgentFactory, description: str = "") -> N
     if not callable(factory):
         raise ValueError(f"agent {name!r}: factory must be callable (env -> controller)")
     known = _AGENTS.get(name)
-    if known is not None and known.factory is not factory:
+    if known is not None:
+        if known.factory is factory:
+            return
         raise ValueError(f"agent name {name!r} is already registered ({known.description})")
     _AGENTS[name] = _Registered(factory, description)
 
