@@ -1,4 +1,4 @@
-"""Gain files of the classical controllers: ``configs/agents/{pid,lqr}.yaml``.
+"""Gain files of the classical controllers: ``configs/agents/{pid,lqr}.yaml`` (package data).
 
 A gain file holds the tuned values per task and vehicle, and the command and seed that produced
 them (``tvc_gym.agents.tuning`` writes it)::
@@ -11,39 +11,56 @@ them (``tvc_gym.agents.tuning`` writes it)::
       hover: {...}
 
 A missing task or vehicle falls back to ``default``, then to the model's defaults (the untuned,
-model-based design). Values are validated by the controller's frozen pydantic model (unknown keys
-rejected, ranges checked, ``ConfigError`` naming the dotted key).
+model-based design). Values are validated by the controller's gain model, a
+``tvc_gym.config.base.FrozenModel`` (unknown keys rejected, ranges checked, ``ConfigError`` naming
+the file and the dotted key). The shipped files are package data (``GAIN_DIR``); a gain file that
+does not exist is an error naming its path, never an empty table.
 """
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 from typing import Any, TypeVar
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
 
-from tvc_gym.config.reading import ConfigError, load_yaml, validation_problems
+from tvc_gym.config.base import FrozenModel, parse_model
+from tvc_gym.config.reading import ConfigError, load_yaml
 
-__all__ = ["CONFIG_DIR", "Frozen", "gains_for", "load_gain_file", "write_gain_file"]
+__all__ = ["GAIN_DIR", "gains_for", "load_gain_file", "shipped_gain_file", "write_gain_file"]
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
-"""Where the gain files live."""
+GAIN_DIR = Path(str(resources.files("tvc_gym.configs").joinpath("agents")))
+"""Where the shipped gain files live: ``configs/agents`` of the repository, installed as the
+package data ``tvc_gym/configs/agents`` of the wheel (the package is installed as plain files,
+not zipped, so this is a real folder in both cases)."""
 
-M = TypeVar("M", bound=BaseModel)
+M = TypeVar("M", bound=FrozenModel)
 
 
-class Frozen(BaseModel):
-    """Base of the gain models: frozen, unknown keys rejected, no NaN or inf."""
+def shipped_gain_file(name: str) -> Path:
+    """The shipped gain file ``name`` (``"pid.yaml"``, ``"lqr.yaml"``) in ``GAIN_DIR``.
 
-    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+    Raises:
+        FileNotFoundError: If the package does not ship it (a broken install), naming the path.
+    """
+    path = GAIN_DIR / name
+    if not path.is_file():
+        raise FileNotFoundError(f"shipped gain file not found: {path} (reinstall tvc-gym)")
+    return path
 
 
 def load_gain_file(path: str | Path) -> dict[str, Any]:
-    """Parse a gain file (``{}`` if it does not exist: the controllers then use their defaults)."""
+    """Parse a gain file (``{}`` for an empty one: every task and vehicle takes the defaults).
+
+    Raises:
+        FileNotFoundError: If ``path`` does not exist (naming it): a mistyped or missing gain file
+            is never read as "no gains", which would fly the untuned defaults without a word.
+        ConfigError: If it is not a gain file (``{provenance, gains}``).
+    """
     path = Path(path)
-    if not path.exists():
-        return {}
+    if not path.is_file():
+        raise FileNotFoundError(f"gain file not found: {path}")
     data = load_yaml(path)
     if data is None:
         return {}
@@ -66,10 +83,9 @@ def gains_for(
     table = (data.get("gains") or {}).get(task) or {}
     key = vehicle if vehicle in table else "default"
     entry = table.get(key, {})
-    try:
-        return model.model_validate(entry)
-    except ValidationError as exc:
-        raise ConfigError(validation_problems(exc, model, f"gains.{task}.{key}"), origin) from None
+    return parse_model(
+        model, entry, origin, prefix=f"gains.{task}.{key}", expected="a gain mapping"
+    )
 
 
 def write_gain_file(

@@ -31,18 +31,21 @@ import numpy as np
 from pydantic import Field
 from scipy.spatial.transform import Rotation
 from tvc_gym.agents.base import ControlContext, Controller, airspeed_reading
-from tvc_gym.agents.gains import CONFIG_DIR, Frozen, gains_for, load_gain_file
+from tvc_gym.agents.gains import gains_for, load_gain_file, shipped_gain_file
 from tvc_gym.agents.limits import ActuatorLimits, tilt_error
 from tvc_gym.agents.lqr_design import LQRPointDesign, LQRWeights, design_point
 from tvc_gym.agents.pid import euler_rates_to_body
 from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
 
+from tvc_gym.config.base import FrozenModel
+
 __all__ = ["LQR_FILE", "LQRConfig", "LQRController"]
 
-LQR_FILE = CONFIG_DIR / "lqr.yaml"
+LQR_FILE = shipped_gain_file("lqr.yaml")
+"""The shipped LQR gain file (package data ``tvc_gym/configs/agents/lqr.yaml``)."""
 
 
-class LQRConfig(Frozen):
+class LQRConfig(FrozenModel):
     """Weights and the few non-LQR settings of the LQR controller."""
 
     weights: LQRWeights = Field(default_factory=LQRWeights)
@@ -62,7 +65,7 @@ class LQRController(Controller):
     Args:
         context: ``ControlContext`` of the env.
         config: ``LQRConfig``; default: the entry of ``gain_file`` for the task and vehicle.
-        gain_file: Gain YAML (default ``configs/agents/lqr.yaml``).
+        gain_file: Gain YAML (default the shipped ``LQR_FILE``); it must exist.
     """
 
     def __init__(

@@ -39,9 +39,9 @@ import numpy as np
 from pydantic import Field
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
-from tvc_gym.agents.gains import Frozen
 from tvc_gym.agents.schedule import DesignPoint
 
+from tvc_gym.config.base import FrozenModel
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 
 __all__ = ["LQRPointDesign", "LQRWeights", "design_point"]
@@ -49,7 +49,7 @@ __all__ = ["LQRPointDesign", "LQRWeights", "design_point"]
 RHO0_KG_M3 = 1.225
 
 
-class LQRWeights(Frozen):
+class LQRWeights(FrozenModel):
     """Bryson maxima of the LQR and noise levels of its Kalman filter."""
 
     attitude_deg: tuple[float, float, float] = Field(

@@ -45,7 +45,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 from tvc_gym.agents.airdata import AirDataFilter
 from tvc_gym.agents.base import ControlContext, Controller
-from tvc_gym.agents.gains import CONFIG_DIR, gains_for, load_gain_file
+from tvc_gym.agents.gains import gains_for, load_gain_file, shipped_gain_file
 from tvc_gym.agents.limits import ActuatorLimits, tilt_error
 from tvc_gym.agents.pid_gains import PIDGains
 from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
@@ -54,7 +54,8 @@ from tvc_gym.physics.atmosphere import G0
 
 __all__ = ["PID_FILE", "PIDController", "euler_rates_to_body"]
 
-PID_FILE = CONFIG_DIR / "pid.yaml"
+PID_FILE = shipped_gain_file("pid.yaml")
+"""The shipped PID gain file (package data ``tvc_gym/configs/agents/pid.yaml``)."""
 
 
 def euler_rates_to_body(euler: np.ndarray, rates: np.ndarray) -> np.ndarray:
@@ -74,7 +75,7 @@ class PIDController(Controller):
     Args:
         context: ``ControlContext`` of the env.
         gains: ``PIDGains``; default: the entry of ``gain_file`` for the task and vehicle.
-        gain_file: Gain YAML (default ``configs/agents/pid.yaml``).
+        gain_file: Gain YAML (default the shipped ``PID_FILE``); it must exist.
     """
 
     def __init__(

@@ -12,12 +12,13 @@ from __future__ import annotations
 from typing import Literal
 
 from pydantic import Field
-from tvc_gym.agents.gains import Frozen
+
+from tvc_gym.config.base import FrozenModel
 
 __all__ = ["AxisGains", "HoverGains", "PIDGains", "ThrottleGains"]
 
 
-class AxisGains(Frozen):
+class AxisGains(FrozenModel):
     """Gains of one body axis (units on the allocated plant ``w' = alpha_c``)."""
 
     attitude_rad_s: float = Field(2.0, ge=0.0, le=50.0, description="[1/s] K_a")
@@ -36,7 +37,7 @@ class AxisGains(Frozen):
     )
 
 
-class ThrottleGains(Frozen):
+class ThrottleGains(FrozenModel):
     """Throttle loop: forward flight holds an energy height or the airspeed (``mode``).
 
     Hover always holds the altitude.
@@ -64,7 +65,7 @@ class ThrottleGains(Frozen):
     )
 
 
-class HoverGains(Frozen):
+class HoverGains(FrozenModel):
     """Hover: horizontal velocity (and position, if observed) hold through small tilts.
 
     The GPS-like ``velocity_ned_m_s`` holds the vehicle still even when the AHRS's vertical is a few
@@ -77,7 +78,7 @@ class HoverGains(Frozen):
     max_speed_m_s: float = Field(2.0, gt=0.0, le=20.0, description="[m/s] from the position")
 
 
-class PIDGains(Frozen):
+class PIDGains(FrozenModel):
     """All gains of the PID (defaults: the model-based design before tuning)."""
 
     roll: AxisGains = Field(default_factory=lambda: AxisGains(attitude_rad_s=1.5, rate_rad_s=5.0))

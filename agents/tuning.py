@@ -51,7 +51,7 @@ import numpy as np
 from scipy.optimize import minimize
 from tvc_gym.agents.base import ControlContext
 from tvc_gym.agents.evaluation import ENV_IDS, true_attitude_error
-from tvc_gym.agents.gains import CONFIG_DIR, load_gain_file, write_gain_file
+from tvc_gym.agents.gains import GAIN_DIR, load_gain_file, write_gain_file
 from tvc_gym.agents.limits import tilt_error
 from tvc_gym.agents.lqr import LQRConfig, LQRController
 from tvc_gym.agents.pid import PIDController
@@ -294,7 +294,7 @@ def main(argv: list[str] | None = None) -> None:
         default=ALIGNED_ESTIMATOR_STD_DEG,
         help="AHRS initial attitude sigma [deg] (0: the env's default)",
     )
-    parser.add_argument("--out", default=str(CONFIG_DIR))
+    parser.add_argument("--out", default=str(GAIN_DIR))
     args = parser.parse_args(argv)
     args_text = " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
     command = f"python -m tvc_gym.agents.tuning {args_text}".strip()
@@ -303,7 +303,7 @@ def main(argv: list[str] | None = None) -> None:
     for name in args.controller:
         model, knobs, _, filename = CONTROLLERS[name]
         path = Path(args.out) / filename
-        data = load_gain_file(path)
+        data = load_gain_file(path) if path.exists() else {}  # a new file in --out
         gains = data.get("gains") or {}
         provenance = data.get("provenance") or {}
         runs = provenance.get("runs") or {}

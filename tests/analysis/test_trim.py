@@ -5,13 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from tvc_gym.analysis.trim import (
-    RESIDUAL_TOLERANCE,
-    trim_climb,
-    trim_envelope,
-    trim_hover,
-    trim_level,
-)
+from tvc_gym.analysis.envelope import trim_envelope
+from tvc_gym.analysis.trim import RESIDUAL_TOLERANCE, trim_climb, trim_hover, trim_level
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.aero import CM, coefficients_at, lift_drag_coefficients
 from tvc_gym.physics.atmosphere import G0, standard_atmosphere

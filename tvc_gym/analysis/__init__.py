@@ -9,7 +9,7 @@ True
 >>> print(modes_table(linearize(vehicle, trim, include_actuators=False)))  # doctest: +SKIP
 """
 
-from tvc_gym.analysis.envelope import TrimEnvelope
+from tvc_gym.analysis.envelope import TrimEnvelope, trim_envelope
 from tvc_gym.analysis.linear_model import LinearModel
 from tvc_gym.analysis.linearize import linearize
 from tvc_gym.analysis.modes import Mode, modes, modes_table
@@ -17,7 +17,6 @@ from tvc_gym.analysis.trim import (
     RESIDUAL_TOLERANCE,
     TrimResult,
     trim_climb,
-    trim_envelope,
     trim_hover,
     trim_level,
 )

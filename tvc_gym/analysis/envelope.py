@@ -1,11 +1,11 @@
 """Level-flight trim envelope: the airspeeds at which a steady level trim exists, and its table.
 
-``map_envelope`` trims at every airspeed of a grid (``trim.trim_level``), then bisects each change
+``trim_envelope`` trims at every airspeed of a grid (``trim.trim_level``), then bisects each change
 between "trim" and "no trim" to locate the band edges to ``edge_tolerance_m_s``, and records which
 constraint ends the band (the active constraints just outside it: typically the canard roll limit
 at low speed, where the canards can no longer balance the EDF's residual torque, and the gimbal
 limit at high speed, where thrust can no longer balance the aerodynamic pitching moment).
-``trim.trim_envelope`` is the public entry point.
+This module builds on ``trim`` (never the reverse: ``trim`` imports nothing of the envelope).
 """
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ def _edge(vehicle, altitude, params, v_ok, v_bad, tol):
     return v_ok, bad
 
 
-def map_envelope(
+def trim_envelope(
     vehicle,
     altitude_m: float,
     airspeeds_m_s=None,
@@ -111,7 +111,21 @@ def map_envelope(
     params: np.ndarray | None = None,
     edge_tolerance_m_s: float = 0.01,
 ) -> TrimEnvelope:
-    """Trim on an airspeed grid and locate the band edges (see ``trim.trim_envelope``)."""
+    """Map the level-flight trim envelope: where ``trim_level`` converges, and the trim table.
+
+    Args:
+        vehicle: ``tvc_gym.vehicle.Vehicle``.
+        altitude_m: Geometric altitude [m].
+        airspeeds_m_s: Increasing airspeed grid [m/s], shape ``(K,)``; default 1, 2, ..., 40 m/s.
+        params: Optional ``PARAMS_DTYPE`` record.
+        edge_tolerance_m_s: Bisection tolerance of the band edges [m/s].
+
+    Returns:
+        ``TrimEnvelope`` (``bands``, ``limits``, ``trims``, ``table()``, ``summary()``).
+
+    Raises:
+        ValueError: If ``airspeeds_m_s`` is not a 1-D increasing array of positive airspeeds.
+    """
     grid = DEFAULT_AIRSPEEDS_M_S if airspeeds_m_s is None else airspeeds_m_s
     grid = np.asarray(grid, dtype=np.float64)
     if grid.ndim != 1 or grid.size < 1 or np.any(grid <= 0.0) or np.any(np.diff(grid) <= 0.0):

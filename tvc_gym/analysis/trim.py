@@ -340,29 +340,3 @@ def trim_hover(vehicle, altitude_m: float, *, params: np.ndarray | None = None) 
         results.append(_result(plant, "hover", x, z, names, lower, upper, 0.0, extra, notes))
     return _pick(results)
 
-
-def trim_envelope(
-    vehicle,
-    altitude_m: float,
-    airspeeds_m_s=None,
-    *,
-    params: np.ndarray | None = None,
-    edge_tolerance_m_s: float = 0.01,
-):
-    """Map the level-flight trim envelope: where ``trim_level`` converges, and the trim table.
-
-    Args:
-        vehicle: ``tvc_gym.vehicle.Vehicle``.
-        altitude_m: geometric altitude [m].
-        airspeeds_m_s: increasing airspeed grid [m/s]; default 1, 2, ..., 40 m/s.
-        params: optional ``PARAMS_DTYPE`` record.
-        edge_tolerance_m_s: bisection tolerance of the band edges [m/s].
-
-    Returns:
-        ``envelope.TrimEnvelope`` (``bands``, ``limits``, ``trims``, ``table()``, ``summary()``).
-    """
-    from tvc_gym.analysis.envelope import map_envelope
-
-    return map_envelope(
-        vehicle, altitude_m, airspeeds_m_s, params=params, edge_tolerance_m_s=edge_tolerance_m_s
-    )

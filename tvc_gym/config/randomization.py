@@ -38,6 +38,7 @@ from pydantic import Field, Strict, model_validator
 
 from tvc_gym.config.base import FrozenModel
 from tvc_gym.config.reading import FieldProblems, Problem
+from tvc_gym.config.units import deg_to_rad
 from tvc_gym.config.wind import SteadyWindConfig, TurbulenceConfig, WindConfig
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.params import AERO_SCALE_NAMES
@@ -58,9 +59,6 @@ _GIMBAL = (sx.SERVO_GIMBAL_PITCH, sx.SERVO_GIMBAL_YAW)
 _CANARDS = tuple(range(sx.SERVO_CANARD0, sx.SERVO_CANARD0 + sx.NUM_CANARDS))
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
 _NEEDS = {
     "uniform": ("low", "high"),
     "log_uniform": ("low", "high"),
@@ -69,7 +67,7 @@ _NEEDS = {
 }
 
 
-class Distribution(_Frozen):
+class Distribution(FrozenModel):
     """One parameter's distribution (see the module docstring)."""
 
     distribution: Literal["uniform", "log_uniform", "normal", "truncated_normal"]
@@ -243,7 +241,7 @@ INTENSITIES = ("light", "moderate", "severe")
 Weight = Annotated[float, Strict(), Field(ge=0.0, le=1000.0)]
 
 
-class WindRandomization(_Frozen):
+class WindRandomization(FrozenModel):
     """Per-episode wind on top of the env's ``wind`` section.
 
     Turbulence model and intensity are drawn by weight; a steady wind of drawn speed blows from a
@@ -304,7 +302,7 @@ def wind_config(base: WindConfig, choice: np.ndarray) -> WindConfig:
     return base.model_copy(update=update)  # validated anew (config_base.FrozenModel)
 
 
-class RandomizationConfig(_Frozen):
+class RandomizationConfig(FrozenModel):
     """A named set of parameter distributions (empty: the nominal vehicle)."""
 
     parameters: dict[str, Distribution] = Field(
@@ -379,10 +377,10 @@ def _set(spread: float) -> RandomizationConfig:
             "canard_servo_rate_limit_rad_s": _uniform(1.0 - 0.2 * s, 1.0 + 0.2 * s),
             # FIDELITY 4.2: misalignment 0.1-0.5 deg.
             "thrust_misalignment_pitch_rad": _uniform(
-                -math.radians(0.3 * s), math.radians(0.3 * s), "offset"
+                -deg_to_rad(0.3 * s), deg_to_rad(0.3 * s), "offset"
             ),
             "thrust_misalignment_yaw_rad": _uniform(
-                -math.radians(0.3 * s), math.radians(0.3 * s), "offset"
+                -deg_to_rad(0.3 * s), deg_to_rad(0.3 * s), "offset"
             ),
         }
     )

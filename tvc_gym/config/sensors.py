@@ -19,16 +19,15 @@ vehicle (``SensorSuite.reset(seeds, configs)``).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
-from types import MappingProxyType
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, PrivateAttr, Strict, ValidationError
+from pydantic import Field, Strict
 
-from tvc_gym.config.base import FrozenModel
-from tvc_gym.config.reading import ConfigError, load_yaml, split_provenance, validation_problems
+from tvc_gym.config.base import FrozenModel, ProvenanceModel, parse_model
+from tvc_gym.config.reading import ConfigError, load_yaml
+from tvc_gym.config.units import deg_to_rad, radians_of
 
 __all__ = [
     "G0_MG",
@@ -59,20 +58,7 @@ _RATE_DOC = "[Hz] sample rate; null: every control step. control rate / rate mus
 _LATENCY_DOC = "[samples] transport delay, in samples of this sensor"
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
-def _derived(convert, doc: str) -> cached_property:
-    """A property computed once from other fields (e.g. degrees -> radians)."""
-    convert.__doc__ = doc
-    return cached_property(convert)
-
-
-def _deg_to_rad(value: float) -> float:
-    return math.radians(value)
-
-
-class GyroConfig(_Frozen):
+class GyroConfig(FrozenModel):
     """Three-axis rate gyro (VN-100 datasheet figures; see docs/sensors.md section 2)."""
 
     rate_hz: RateHz | None = Field(default=None, description=_RATE_DOC)
@@ -99,24 +85,16 @@ class GyroConfig(_Frozen):
     range_deg_s: Real = Field(default=2000.0, gt=0.0, le=1e5, description="[deg/s] saturation")
     quantization_deg_s: Real = Field(default=0.0, ge=0.0, le=10.0, description="[deg/s]; 0 off")
 
-    noise_density_rad_s_rthz = _derived(
-        lambda self: _deg_to_rad(self.noise_density_deg_s_rthz), "[rad/s/sqrt(Hz)]"
-    )
-    bias_instability_rad_s = _derived(
-        lambda self: _deg_to_rad(self.bias_instability_deg_h) / 3600.0, "[rad/s]"
-    )
-    bias_random_walk_rad_s_rts = _derived(
-        lambda self: _deg_to_rad(self.bias_random_walk_deg_s_rts), "[rad/s/sqrt(s)]"
-    )
-    turn_on_bias_std_rad_s = _derived(
-        lambda self: _deg_to_rad(self.turn_on_bias_std_deg_s), "[rad/s]"
-    )
-    misalignment_std_rad = _derived(lambda self: _deg_to_rad(self.misalignment_std_deg), "[rad]")
-    range_rad_s = _derived(lambda self: _deg_to_rad(self.range_deg_s), "[rad/s]")
-    quantization_rad_s = _derived(lambda self: _deg_to_rad(self.quantization_deg_s), "[rad/s]")
+    noise_density_rad_s_rthz = radians_of("noise_density_deg_s_rthz", "[rad/s/sqrt(Hz)]")
+    bias_instability_rad_s = radians_of("bias_instability_deg_h", "[rad/s]", divisor=3600.0)
+    bias_random_walk_rad_s_rts = radians_of("bias_random_walk_deg_s_rts", "[rad/s/sqrt(s)]")
+    turn_on_bias_std_rad_s = radians_of("turn_on_bias_std_deg_s", "[rad/s]")
+    misalignment_std_rad = radians_of("misalignment_std_deg", "[rad]")
+    range_rad_s = radians_of("range_deg_s", "[rad/s]")
+    quantization_rad_s = radians_of("quantization_deg_s", "[rad/s]")
 
 
-class AccelConfig(_Frozen):
+class AccelConfig(FrozenModel):
     """Three-axis accelerometer measuring specific force (VN-100 datasheet figures)."""
 
     rate_hz: RateHz | None = Field(default=None, description=_RATE_DOC)
@@ -145,10 +123,10 @@ class AccelConfig(_Frozen):
     )
     quantization_m_s2: Real = Field(default=0.0, ge=0.0, le=10.0, description="[m/s^2]; 0 off")
 
-    misalignment_std_rad = _derived(lambda self: _deg_to_rad(self.misalignment_std_deg), "[rad]")
+    misalignment_std_rad = radians_of("misalignment_std_deg", "[rad]")
 
 
-class ImuConfig(_Frozen):
+class ImuConfig(FrozenModel):
     """Gyro and accelerometer in one package, mounted at ``lever_arm_m`` from the CG."""
 
     lever_arm_m: tuple[LeverArm, LeverArm, LeverArm] = Field(
@@ -158,7 +136,7 @@ class ImuConfig(_Frozen):
     accel: AccelConfig = AccelConfig()
 
 
-class MagnetometerConfig(_Frozen):
+class MagnetometerConfig(FrozenModel):
     """Three-axis magnetometer in microtesla, with hard- and soft-iron errors of the airframe.
 
     Measured ``m = soft_iron @ C_bn^T field_ned + hard_iron + noise``, saturated at ``range_ut``.
@@ -190,8 +168,8 @@ class MagnetometerConfig(_Frozen):
     @cached_property
     def field_ned_ut(self) -> tuple[float, float, float]:
         """Earth field in NED [uT] from intensity, inclination and declination."""
-        inc = math.radians(self.field_inclination_deg)
-        dec = math.radians(self.field_declination_deg)
+        inc = deg_to_rad(self.field_inclination_deg)
+        dec = deg_to_rad(self.field_declination_deg)
         horizontal = self.field_intensity_ut * math.cos(inc)
         return (
             horizontal * math.cos(dec),
@@ -200,7 +178,7 @@ class MagnetometerConfig(_Frozen):
         )
 
 
-class BarometerConfig(_Frozen):
+class BarometerConfig(FrozenModel):
     """Static-pressure sensor; altitude is the ISA (US76) pressure altitude of its reading."""
 
     rate_hz: RateHz | None = Field(default=None, description=_RATE_DOC)
@@ -217,7 +195,7 @@ class BarometerConfig(_Frozen):
     )
 
 
-class PitotConfig(_Frozen):
+class PitotConfig(FrozenModel):
     """Pitot-static probe along body +x: impact pressure to indicated and calibrated airspeed."""
 
     rate_hz: RateHz | None = Field(default=None, description=_RATE_DOC)
@@ -234,16 +212,7 @@ class PitotConfig(_Frozen):
     )
 
 
-class _WithProvenance(_Frozen):
-    _provenance: Mapping[str, str] = PrivateAttr(default_factory=lambda: MappingProxyType({}))
-
-    @property
-    def provenance(self) -> Mapping[str, str]:
-        """Read-only ``{dotted key: source}`` for every ``{value, source}`` value given."""
-        return self._provenance
-
-
-class SensorsConfig(_WithProvenance):
+class SensorsConfig(ProvenanceModel):
     """The flight computer's sensors: IMU, magnetometer, barometer, pitot-static airspeed."""
 
     imu: ImuConfig = ImuConfig()
@@ -282,7 +251,7 @@ class SensorsConfig(_WithProvenance):
         return parse_sensors(load_yaml(path), origin=path)
 
 
-class EstimatorConfig(_WithProvenance):
+class EstimatorConfig(ProvenanceModel):
     """Tuning of the multiplicative EKF (``tvc_gym.physics.sensing.estimator``; docs/sensors.md 7).
 
     ``mag_declination_deg`` and (for ``mag_update: vector``) ``mag_inclination_deg`` are the
@@ -332,45 +301,21 @@ class EstimatorConfig(_WithProvenance):
         default=0.2, gt=0.0, le=100.0, description="[deg/s] initial 1-sigma per axis"
     )
 
-    gyro_noise_density_rad_s_rthz = _derived(
-        lambda self: _deg_to_rad(self.gyro_noise_density_deg_s_rthz), "[rad/s/sqrt(Hz)]"
+    gyro_noise_density_rad_s_rthz = radians_of("gyro_noise_density_deg_s_rthz", "[rad/s/sqrt(Hz)]")
+    gyro_bias_random_walk_rad_s_rts = radians_of(
+        "gyro_bias_random_walk_deg_s_rts", "[rad/s/sqrt(s)]"
     )
-    gyro_bias_random_walk_rad_s_rts = _derived(
-        lambda self: _deg_to_rad(self.gyro_bias_random_walk_deg_s_rts), "[rad/s/sqrt(s)]"
-    )
-    heading_noise_rad = _derived(lambda self: _deg_to_rad(self.heading_noise_deg), "[rad]")
-    mag_declination_rad = _derived(lambda self: _deg_to_rad(self.mag_declination_deg), "[rad]")
-    mag_inclination_rad = _derived(lambda self: _deg_to_rad(self.mag_inclination_deg), "[rad]")
-    mag_noise_rad = _derived(lambda self: _deg_to_rad(self.mag_noise_deg), "[rad]")
-    initial_attitude_std_rad = _derived(
-        lambda self: _deg_to_rad(self.initial_attitude_std_deg), "[rad]"
-    )
-    initial_gyro_bias_std_rad_s = _derived(
-        lambda self: _deg_to_rad(self.initial_gyro_bias_std_deg_s), "[rad/s]"
-    )
+    heading_noise_rad = radians_of("heading_noise_deg", "[rad]")
+    mag_declination_rad = radians_of("mag_declination_deg", "[rad]")
+    mag_inclination_rad = radians_of("mag_inclination_deg", "[rad]")
+    mag_noise_rad = radians_of("mag_noise_deg", "[rad]")
+    initial_attitude_std_rad = radians_of("initial_attitude_std_deg", "[rad]")
+    initial_gyro_bias_std_rad_s = radians_of("initial_gyro_bias_std_deg_s", "[rad/s]")
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> EstimatorConfig:
         """Read and validate an estimator file (see ``parse_estimator``)."""
         return parse_estimator(load_yaml(path), origin=path)
-
-
-def _parse(model: type[_WithProvenance], data: Any, origin, prefix: str):
-    if data is None:
-        data = {}
-    if not isinstance(data, Mapping):
-        where = prefix or "(root)"
-        raise ConfigError([f"{where}: not a mapping, allowed a mapping, got {data!r:.80}"], origin)
-    plain, provenance, problems = split_provenance(data, prefix)
-    config = None
-    try:
-        config = model.model_validate(plain)
-    except ValidationError as exc:
-        problems += validation_problems(exc, model, prefix)
-    if problems:
-        raise ConfigError(problems, origin)
-    config._provenance = MappingProxyType(dict(provenance))
-    return config
 
 
 def parse_sensors(data: Any, origin: str | Path | None = None, prefix: str = "") -> SensorsConfig:
@@ -384,11 +329,11 @@ def parse_sensors(data: Any, origin: str | Path | None = None, prefix: str = "")
     Raises:
         ConfigError: Listing every problem, ``<dotted.key>: <what>, allowed <range>, got <value>``.
     """
-    return _parse(SensorsConfig, data, origin, prefix)
+    return parse_model(SensorsConfig, data, origin, prefix=prefix, none_is_empty=True)
 
 
 def parse_estimator(
     data: Any, origin: str | Path | None = None, prefix: str = ""
 ) -> EstimatorConfig:
     """Validate parsed YAML into an ``EstimatorConfig`` (see ``parse_sensors``)."""
-    return _parse(EstimatorConfig, data, origin, prefix)
+    return parse_model(EstimatorConfig, data, origin, prefix=prefix, none_is_empty=True)

@@ -17,33 +17,27 @@ The schema is documented field by field in ``docs/vehicle.md``. Conventions:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
-from types import MappingProxyType
 from typing import Annotated, Any, Literal, Union
 
 import numpy as np
 from pydantic import (
-    BaseModel,
     Discriminator,
     Field,
-    PrivateAttr,
     Strict,
     Tag,
-    ValidationError,
     model_validator,
 )
 
-from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.base import FrozenModel, ProvenanceModel, parse_model
 from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
-    split_provenance,
-    validation_problems,
 )
+from tvc_gym.config.units import radians_of
 
 __all__ = [
     "ActuatorsConfig",
@@ -70,9 +64,6 @@ MixGain = Annotated[float, Strict(), Field(ge=-10.0, le=10.0)]  # [-]
 MixRow = tuple[MixGain, MixGain, MixGain]
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
 def _check(*checks: tuple[bool, str, str, str, Any]) -> None:
     """Raise ``FieldProblems`` for every ``(ok, key, what, allowed, got)`` with ``ok`` false."""
     problems = [Problem(*rest) for ok, *rest in checks if not ok]
@@ -80,17 +71,7 @@ def _check(*checks: tuple[bool, str, str, str, Any]) -> None:
         raise FieldProblems(problems)
 
 
-def _radians(field: str, doc: str) -> cached_property:
-    """A property holding ``math.radians`` of the degree field ``field``, computed once."""
-
-    def convert(self: BaseModel) -> float:
-        return math.radians(getattr(self, field))
-
-    convert.__doc__ = doc
-    return cached_property(convert)
-
-
-class CanardConfig(_Frozen):
+class CanardConfig(FrozenModel):
     """Four identical trapezoidal canards in a "+" layout (``tvc_gym.physics.actuators``)."""
 
     count: Literal[4] = Field(description="number of panels (the servo layout has 4)")
@@ -102,10 +83,10 @@ class CanardConfig(_Frozen):
     thickness_ratio: Real = Field(gt=0.0, le=0.3, description="[-] max thickness / chord")
     airfoil: str = Field(min_length=1, description="section name, e.g. 'NACA 0006'")
 
-    leading_edge_sweep_rad = _radians("leading_edge_sweep_deg", "Leading-edge sweep [rad].")
+    leading_edge_sweep_rad = radians_of("leading_edge_sweep_deg", "Leading-edge sweep [rad].")
 
 
-class GeometryConfig(_Frozen):
+class GeometryConfig(FrozenModel):
     """Body of revolution (nose + cylinder) and canards."""
 
     body_length_m: Real = Field(gt=0.0, le=10.0, description="[m] nose tip to base, nose included")
@@ -131,7 +112,7 @@ class GeometryConfig(_Frozen):
         return self
 
 
-class InertiaConfig(_Frozen):
+class InertiaConfig(FrozenModel):
     """Inertia about the CG, body axes: ``J = [[ixx, -ixy, -ixz], [-ixy, iyy, -iyz], ...]``."""
 
     ixx: Real = Field(gt=0.0, le=1000.0, description="[kg m^2] roll")
@@ -166,7 +147,7 @@ class InertiaConfig(_Frozen):
         return self
 
 
-class MassConfig(_Frozen):
+class MassConfig(FrozenModel):
     """Mass properties (constant: the vehicle is electric)."""
 
     mass_kg: Real = Field(gt=0.0, le=100.0, description="[kg] total, flight-ready")
@@ -176,7 +157,7 @@ class MassConfig(_Frozen):
     )
 
 
-class TvcConfig(_Frozen):
+class TvcConfig(FrozenModel):
     """Two-axis ball-joint gimbal of the EDF thrust line (correct rotation, not eqs. 18-20)."""
 
     pivot_station_m: tuple[Station, Station, Station] = Field(description="[m] structural frame")
@@ -190,15 +171,14 @@ class TvcConfig(_Frozen):
         default=(0.0, 0.0, 0.0), description="[m] thrust-line offset from the pivot, body axes"
     )
 
-    limit_rad = _radians("limit_deg", "Cone half-angle [rad].")
+    limit_rad = radians_of("limit_deg", "Cone half-angle [rad].")
 
-    @cached_property
-    def misalignment_rad(self) -> tuple[float, float]:
-        """Fixed thrust-line rotation about body y, z [rad]."""
-        return (math.radians(self.misalignment_deg[0]), math.radians(self.misalignment_deg[1]))
+    misalignment_rad = radians_of(
+        "misalignment_deg", "Fixed thrust-line rotation about body y, z [rad], a 2-tuple."
+    )
 
 
-class BatteryConfig(_Frozen):
+class BatteryConfig(FrozenModel):
     """LiPo pack for the optional voltage-sag model."""
 
     enabled: Annotated[bool, Strict()] = False
@@ -213,7 +193,7 @@ class BatteryConfig(_Frozen):
         return self.capacity_ah * 3600.0
 
 
-class PropulsionConfig(_Frozen):
+class PropulsionConfig(FrozenModel):
     """EDF + ESC: static map ``T = T_max ((1 - e) u + e u^2)``, first-order spool (FIDELITY 4.4)."""
 
     thrust_max_n: Real = Field(gt=0.0, le=1000.0, description="[N] static, full throttle")
@@ -229,7 +209,7 @@ class PropulsionConfig(_Frozen):
     battery: BatteryConfig
 
 
-class ServoConfig(_Frozen):
+class ServoConfig(FrozenModel):
     """One servo: lag or 2nd-order loop, rate and position limits, deadband, backlash, delay.
 
     Dynamics parameters not given for the unused order are derived so that both forms have the
@@ -288,17 +268,16 @@ class ServoConfig(_Frozen):
             return self.natural_frequency_rad_s
         return 2.0 * self.loop_damping_ratio / self.time_constant_s
 
-    @cached_property
-    def rate_limit_rad_s(self) -> float:
-        """Rate limit [rad/s]; inf when none."""
-        return math.inf if self.rate_limit_deg_s is None else math.radians(self.rate_limit_deg_s)
+    rate_limit_rad_s = radians_of(
+        "rate_limit_deg_s", "Rate limit [rad/s]; inf when none.", none=math.inf
+    )
 
-    min_rad = _radians("min_deg", "Lower position limit [rad].")
-    max_rad = _radians("max_deg", "Upper position limit [rad].")
-    deadband_rad = _radians("deadband_deg", "Deadband, full width [rad].")
-    backlash_rad = _radians("backlash_deg", "Backlash, full width [rad].")
-    quantization_rad = _radians("quantization_deg", "Command resolution [rad]; 0 disables.")
-    bias_rad = _radians("bias_deg", "Output offset [rad].")
+    min_rad = radians_of("min_deg", "Lower position limit [rad].")
+    max_rad = radians_of("max_deg", "Upper position limit [rad].")
+    deadband_rad = radians_of("deadband_deg", "Deadband, full width [rad].")
+    backlash_rad = radians_of("backlash_deg", "Backlash, full width [rad].")
+    quantization_rad = radians_of("quantization_deg", "Command resolution [rad]; 0 disables.")
+    bias_rad = radians_of("bias_deg", "Output offset [rad].")
 
 
 def _canard_form(value: Any) -> str:
@@ -314,7 +293,7 @@ CanardServos = Annotated[
 ]
 
 
-class ActuatorsConfig(_Frozen):
+class ActuatorsConfig(FrozenModel):
     """The six servos: two gimbal axes and four canards (one spec for all, or a list of four)."""
 
     gimbal_pitch: ServoConfig
@@ -330,13 +309,13 @@ class ActuatorsConfig(_Frozen):
         return (self.gimbal_pitch, self.gimbal_yaw, *canards)
 
 
-class AerodynamicsConfig(_Frozen):
+class AerodynamicsConfig(FrozenModel):
     """Where the coefficient tables are (a file written by ``tvc_gym.data.aero_build``)."""
 
     table_file: str = Field(pattern=r"^.+\.ya?ml$", description="relative to the vehicle file")
 
 
-class VehicleConfig(_Frozen):
+class VehicleConfig(ProvenanceModel):
     """A whole vehicle; ``provenance`` maps dotted keys to the ``source`` the file gave."""
 
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
@@ -350,13 +329,6 @@ class VehicleConfig(_Frozen):
         default=None, description="rows canard 0..3, columns roll, pitch, yaw; null: default"
     )
     aerodynamics: AerodynamicsConfig
-
-    _provenance: Mapping[str, str] = PrivateAttr(default_factory=lambda: MappingProxyType({}))
-
-    @property
-    def provenance(self) -> Mapping[str, str]:
-        """Read-only ``{dotted key: source}`` for every wrapped value of the file."""
-        return self._provenance
 
     @model_validator(mode="after")
     def _placement(self) -> VehicleConfig:
@@ -400,16 +372,4 @@ def parse_vehicle(data: Any, origin: str | Path | None = None) -> VehicleConfig:
     Raises:
         ConfigError: Listing every problem, ``<dotted.key>: <what>, allowed <range>, got <value>``.
     """
-    if not isinstance(data, Mapping):
-        raise ConfigError(
-            [f"(root): not a mapping, allowed a vehicle mapping, got {data!r:.80}"], origin
-        )
-    plain, provenance, problems = split_provenance(data)
-    try:
-        config = VehicleConfig.model_validate(plain)
-    except ValidationError as exc:
-        problems += validation_problems(exc, VehicleConfig)
-    if problems:
-        raise ConfigError(problems, origin)
-    config._provenance = MappingProxyType(dict(provenance))
-    return config
+    return parse_model(VehicleConfig, data, origin, expected="a vehicle mapping")

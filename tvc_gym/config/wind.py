@@ -15,30 +15,24 @@ Example:
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from pathlib import Path
-from types import MappingProxyType
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
     Discriminator,
     Field,
-    PrivateAttr,
     Strict,
     Tag,
-    ValidationError,
     model_validator,
 )
 
-from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.base import FrozenModel, ProvenanceModel, parse_model
 from tvc_gym.config.reading import (
-    ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
-    split_provenance,
-    validation_problems,
 )
+from tvc_gym.config.units import deg_to_rad, radians_of
 from tvc_gym.physics.wind.mil import SEVERITY_INDEX, SEVERITY_INDEX_DEFAULT, W20_M_S
 from tvc_gym.physics.wind.params import DEFAULT_AIRSPEED_MIN_M_S, DEFAULT_WINGSPAN_M
 
@@ -58,10 +52,7 @@ Sigma = Annotated[float, Strict(), Field(ge=0.0, le=50.0)]  # [m/s]
 Length = Annotated[float, Strict(), Field(gt=0.0, le=1e5)]  # [m]
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
-class SteadyWindConfig(_Frozen):
+class SteadyWindConfig(FrozenModel):
     """Constant wind: speed and the direction it comes *from*, or the NED vector itself."""
 
     speed_m_s: Real = Field(default=0.0, ge=0.0, le=100.0, description="[m/s] horizontal speed")
@@ -86,11 +77,11 @@ class SteadyWindConfig(_Frozen):
         """Wind velocity, NED [m/s] (a wind from the north blows toward -N)."""
         if self.ned_m_s is not None:
             return tuple(float(v) for v in self.ned_m_s)
-        psi = math.radians(self.direction_from_deg)
+        psi = deg_to_rad(self.direction_from_deg)
         return (-self.speed_m_s * math.cos(psi), -self.speed_m_s * math.sin(psi), self.down_m_s)
 
 
-class ShearConfig(_Frozen):
+class ShearConfig(FrozenModel):
     """MIL-F-8785C logarithmic wind shear, ``W20 ln(h/z0) / ln(20/z0)`` (h in ft, 3-1000 ft)."""
 
     w20_m_s: Real = Field(ge=0.0, le=50.0, description="[m/s] mean wind at 20 ft (6.096 m)")
@@ -99,13 +90,10 @@ class ShearConfig(_Frozen):
         default="other", description="C (terminal): z0 = 0.15 ft; other phases: z0 = 2.0 ft"
     )
 
-    @property
-    def direction_from_rad(self) -> float:
-        """Direction the wind comes from [rad]."""
-        return math.radians(self.direction_from_deg)
+    direction_from_rad = radians_of("direction_from_deg", "Direction the wind comes from [rad].")
 
 
-class GustConfig(_Frozen):
+class GustConfig(FrozenModel):
     """One MIL-F-8785C 1-cosine gust per axis, starting at ``start_s``, distance-based."""
 
     start_s: Real = Field(default=0.0, ge=0.0, le=1e6, description="[s] since reset")
@@ -130,7 +118,7 @@ Intensity = Annotated[
 ]
 
 
-class TurbulenceConfig(_Frozen):
+class TurbulenceConfig(FrozenModel):
     """Continuous or discrete turbulence, MIL-F-8785C or MIL-HDBK-1797 (FIDELITY 2)."""
 
     model: Literal["none", "dryden", "dryden_discrete", "von_karman"] = "none"
@@ -174,13 +162,12 @@ class TurbulenceConfig(_Frozen):
             return SEVERITY_INDEX[self.intensity]
         return SEVERITY_INDEX_DEFAULT
 
-    @property
-    def direction_from_rad(self) -> float | None:
-        """u_g axis direction (from) [rad], or None."""
-        return None if self.direction_from_deg is None else math.radians(self.direction_from_deg)
+    direction_from_rad = radians_of(
+        "direction_from_deg", "u_g axis direction (from) [rad], or None."
+    )
 
 
-class WindConfig(_Frozen):
+class WindConfig(ProvenanceModel):
     """All wind components of a vehicle; they add. ``provenance`` maps keys to given sources."""
 
     ground_altitude_m: Real = Field(
@@ -191,13 +178,6 @@ class WindConfig(_Frozen):
     shear: ShearConfig | None = None
     gusts: tuple[GustConfig, ...] = Field(default=(), max_length=16)
     turbulence: TurbulenceConfig = TurbulenceConfig()
-
-    _provenance: Mapping[str, str] = PrivateAttr(default_factory=lambda: MappingProxyType({}))
-
-    @property
-    def provenance(self) -> Mapping[str, str]:
-        """Read-only ``{dotted key: source}`` for every wrapped value."""
-        return self._provenance
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> WindConfig:
@@ -216,19 +196,6 @@ def parse_wind(data: Any, origin: str | Path | None = None, prefix: str = "") ->
     Raises:
         ConfigError: listing every problem, ``<dotted.key>: <what>, allowed <range>, got <value>``.
     """
-    if data is None:
-        data = {}
-    if not isinstance(data, Mapping):
-        key = prefix or "(root)"
-        raise ConfigError(
-            [f"{key}: not a mapping, allowed a wind mapping, got {data!r:.80}"], origin
-        )
-    plain, provenance, problems = split_provenance(data, prefix)
-    try:
-        config = WindConfig.model_validate(plain)
-    except ValidationError as exc:
-        problems += validation_problems(exc, WindConfig, prefix)
-    if problems:
-        raise ConfigError(problems, origin)
-    config._provenance = MappingProxyType(dict(provenance))
-    return config
+    return parse_model(
+        WindConfig, data, origin, prefix=prefix, expected="a wind mapping", none_is_empty=True
+    )

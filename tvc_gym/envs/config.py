@@ -13,8 +13,6 @@ task's defaults (``TASK_DEFAULTS``), so ``{"task": {"kind": "hover"}}`` is the w
 
 from __future__ import annotations
 
-import copy
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -24,20 +22,20 @@ from pydantic import (
     Field,
     Strict,
     Tag,
-    ValidationError,
     model_validator,
 )
 
-from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.base import FrozenModel, parse_model
+from tvc_gym.config.merge import deep_merge
 from tvc_gym.config.randomization import RANDOMIZATION_SETS, RandomizationConfig
 from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
-    validation_problems,
 )
 from tvc_gym.config.sensors import EstimatorConfig, SensorsConfig
+from tvc_gym.config.units import radians_of
 from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs.layout import SOURCES, feature_names
 from tvc_gym.envs.presets import PRESETS, TASK_DEFAULTS
@@ -62,23 +60,20 @@ Weight = Annotated[float, Strict(), Field(ge=0.0, le=1000.0)]
 Range = tuple[NonNegative, NonNegative]
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
 def _ordered(low: float, high: float, key: str) -> None:
     if not low <= high:
         raise FieldProblems([Problem(key, "low above high", f"[low, high] with low <= {high:g}",
                                      (low, high))])  # fmt: skip
 
 
-class OperatingPoint(_Frozen):
+class OperatingPoint(FrozenModel):
     """A forward-flight trim point (still air)."""
 
     airspeed_m_s: Real = Field(gt=0.0, le=100.0, description="[m/s] true airspeed")
     altitude_m: Real = Field(ge=0.0, le=10000.0, description="[m] above the datum")
 
 
-class ReferenceConfig(_Frozen):
+class ReferenceConfig(FrozenModel):
     """Attitude reference signals, offsets (roll, pitch, yaw) from the trim attitude."""
 
     kinds: dict[Literal["hold", "step", "doublet", "3211", "smooth"], Weight] = Field(
@@ -103,31 +98,22 @@ class ReferenceConfig(_Frozen):
                                          "at least one weight > 0", dict(self.kinds))])  # fmt: skip
         return self
 
-    @property
-    def amplitude_rad(self) -> tuple[float, float, float]:
-        """Max offsets [rad]."""
-        return tuple(math.radians(a) for a in self.amplitude_deg)
+    amplitude_rad = radians_of("amplitude_deg", "Max offsets [rad].")
 
 
-class InitialConfig(_Frozen):
+class InitialConfig(FrozenModel):
     """Uniform perturbations of the start state (per axis, within +-value)."""
 
     attitude_deg: Real = Field(ge=0.0, le=90.0, description="[deg] max rotation from the start")
     rate_deg_s: Real = Field(ge=0.0, le=360.0, description="[deg/s] per axis")
     velocity_m_s: Real = Field(ge=0.0, le=20.0, description="[m/s] per axis, body")
 
-    @property
-    def attitude_rad(self) -> float:
-        """[rad]."""
-        return math.radians(self.attitude_deg)
+    attitude_rad = radians_of("attitude_deg", "Max rotation from the start [rad].")
 
-    @property
-    def rate_rad_s(self) -> float:
-        """[rad/s]."""
-        return math.radians(self.rate_deg_s)
+    rate_rad_s = radians_of("rate_deg_s", "Max body rate per axis [rad/s].")
 
 
-class DisturbanceConfig(_Frozen):
+class DisturbanceConfig(FrozenModel):
     """One body-rate kick per episode, random direction, at a uniform time (0 disables)."""
 
     rate_deg_s: Real = Field(ge=0.0, le=360.0, description="[deg/s] kick magnitude")
@@ -138,13 +124,10 @@ class DisturbanceConfig(_Frozen):
         _ordered(*self.time_s, "time_s")
         return self
 
-    @property
-    def rate_rad_s(self) -> float:
-        """[rad/s]."""
-        return math.radians(self.rate_deg_s)
+    rate_rad_s = radians_of("rate_deg_s", "Kick magnitude [rad/s].")
 
 
-class AttitudeTrackingTask(_Frozen):
+class AttitudeTrackingTask(FrozenModel):
     """Forward flight from a trim point, tracking roll/pitch/yaw references."""
 
     kind: Literal["attitude_tracking"]
@@ -153,7 +136,7 @@ class AttitudeTrackingTask(_Frozen):
     initial: InitialConfig
 
 
-class HoverTask(_Frozen):
+class HoverTask(FrozenModel):
     """Nose-up TVC hover: hold attitude (and optionally position), recover from disturbances."""
 
     kind: Literal["hover"]
@@ -166,7 +149,7 @@ class HoverTask(_Frozen):
     disturbance: DisturbanceConfig
 
 
-class PhysicsConfig(_Frozen):
+class PhysicsConfig(FrozenModel):
     """Integration: control step = ``substeps * dt_s``."""
 
     dt_s: Real = Field(gt=0.0, le=0.05, description="[s] physics step")
@@ -174,7 +157,7 @@ class PhysicsConfig(_Frozen):
     integrator: Literal["rk4", "euler"]
 
 
-class ActionConfig(_Frozen):
+class ActionConfig(FrozenModel):
     """``tvc``: 4 actions (gimbal pitch, yaw, roll, throttle); ``direct``: 6 servos + throttle.
 
     ``center``: ``trim`` maps action 0 to the start trim's commands (piecewise linear onto each
@@ -185,7 +168,7 @@ class ActionConfig(_Frozen):
     center: Literal["trim", "zero"]
 
 
-class ObservationConfig(_Frozen):
+class ObservationConfig(FrozenModel):
     """Observation source and fields (null: the task's default fields for the source)."""
 
     source: Literal["estimated", "sensors", "true"]
@@ -206,7 +189,7 @@ class ObservationConfig(_Frozen):
         return self
 
 
-class RewardConfig(_Frozen):
+class RewardConfig(FrozenModel):
     """Weights and scales of the named reward terms (``docs/envs.md`` gives the formulas)."""
 
     alive: Weight
@@ -228,7 +211,7 @@ class RewardConfig(_Frozen):
     termination: Weight
 
 
-class TerminationConfig(_Frozen):
+class TerminationConfig(FrozenModel):
     """Episode ends: limits (terminated, with a reason) and the time limit (truncated)."""
 
     episode_s: Real = Field(gt=0.0, le=3600.0, description="[s] time limit (truncation)")
@@ -268,15 +251,9 @@ class TerminationConfig(_Frozen):
             raise FieldProblems(problems)  # fmt: skip
         return self
 
-    @property
-    def max_attitude_error_rad(self) -> float:
-        """[rad]."""
-        return math.radians(self.max_attitude_error_deg)
+    max_attitude_error_rad = radians_of("max_attitude_error_deg", "Attitude error limit [rad].")
 
-    @property
-    def max_rate_rad_s(self) -> float:
-        """[rad/s]."""
-        return math.radians(self.max_rate_deg_s)
+    max_rate_rad_s = radians_of("max_rate_deg_s", "Body rate limit [rad/s].")
 
 
 def _task_kind(value: Any) -> str | None:
@@ -318,7 +295,7 @@ started in flight with the bias unknown, manoeuvre accelerations leak into the b
 turn-on spread."""
 
 
-class EnvConfig(_Frozen):
+class EnvConfig(FrozenModel):
     """A whole environment (task defaults fill what is not given)."""
 
     vehicle: str = Field(default="tvc_av", min_length=1, description="preset name or YAML path")
@@ -343,7 +320,7 @@ class EnvConfig(_Frozen):
         kind = data["task"].get("kind")
         if kind not in TASK_DEFAULTS:
             return data
-        return _merge(TASK_DEFAULTS[kind], data)
+        return deep_merge(TASK_DEFAULTS[kind], data)
 
     @model_validator(mode="after")
     def _check(self) -> EnvConfig:
@@ -369,17 +346,6 @@ class EnvConfig(_Frozen):
     def max_episode_steps(self) -> int:
         """Steps before truncation: ``round(episode_s / control_dt_s)``."""
         return max(1, round(self.termination.episode_s / self.control_dt_s))
-
-
-def _merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
-    """Deep merge: mappings merge key by key, anything else in ``update`` replaces."""
-    out = copy.deepcopy(dict(base))
-    for key, value in update.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
 
 
 def load_env_config(
@@ -425,17 +391,14 @@ def load_env_config(
     if overrides:
         if not isinstance(overrides, Mapping):
             raise TypeError(f"overrides must be a mapping, got {type(overrides)}")
-        data = _merge(data, overrides)
+        data = deep_merge(data, overrides)
     if not isinstance(data.get("task"), Mapping) or data["task"].get("kind") not in TASK_DEFAULTS:
         got = data.get("task", {}).get("kind") if isinstance(data.get("task"), Mapping) else None
         raise ConfigError(
             [f"task.kind: required, allowed one of {', '.join(TASK_DEFAULTS)}, got {got!r}"],
             origin,
         )
-    try:
-        return EnvConfig.model_validate(data)
-    except ValidationError as exc:
-        raise ConfigError(validation_problems(exc, EnvConfig), origin) from None
+    return parse_model(EnvConfig, data, origin, expected="an env mapping")
 
 
 def default_fields(config: EnvConfig) -> tuple[str, ...]:

@@ -19,19 +19,17 @@ Unknown keys are errors; every problem is reported at once in one ``ConfigError`
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, Strict, ValidationError, model_validator
+from pydantic import Field, Strict, model_validator
 
-from tvc_gym.config.base import FrozenModel
+from tvc_gym.config.base import FrozenModel, parse_model
+from tvc_gym.config.merge import deep_merge
 from tvc_gym.config.reading import (
-    ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
-    validation_problems,
 )
 
 __all__ = [
@@ -53,10 +51,7 @@ WIND_STEADY_M_S = {"none": 0.0, "light": 2.0, "moderate": 4.0, "severe": 6.0}
 Name = Annotated[str, Strict(), Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.\-]+$")]
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
-class Scenario(_Frozen):
+class Scenario(FrozenModel):
     """One set of seeded episodes."""
 
     name: Name = Field(description="label in the tables (letters, digits, _ . -)")
@@ -74,10 +69,10 @@ class Scenario(_Frozen):
         out: dict[str, Any] = {"randomization": self.randomization}
         if self.wind != "none":
             out["wind"] = wind_overrides(self.wind)
-        return _merge(out, self.overrides)
+        return deep_merge(out, self.overrides)
 
 
-class MetricSettings(_Frozen):
+class MetricSettings(FrozenModel):
     """Settings of the metrics (``tvc_gym.evaluation.metrics``) and their confidence intervals."""
 
     cvar_alpha: Annotated[float, Strict()] = Field(
@@ -103,7 +98,7 @@ class MetricSettings(_Frozen):
     bootstrap_seed: Annotated[int, Strict()] = Field(default=0, ge=0, le=2**62)
 
 
-class SuiteConfig(_Frozen):
+class SuiteConfig(FrozenModel):
     """A benchmark suite (module docstring)."""
 
     name: Name = "suite"
@@ -143,29 +138,13 @@ def wind_overrides(level: str) -> dict[str, Any]:
     }
 
 
-def _merge(base: Mapping[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for key, value in extra.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
 def parse_suite(data: Any, origin: str | Path | None = None) -> SuiteConfig:
     """Validate parsed YAML into a ``SuiteConfig``.
 
     Raises:
         ConfigError: Listing every problem by dotted key.
     """
-    if not isinstance(data, Mapping):
-        raise ConfigError([f"(root): not a mapping, allowed a suite mapping, got {data!r:.80}"],
-                          origin)  # fmt: skip
-    try:
-        return SuiteConfig.model_validate(data)
-    except ValidationError as exc:
-        raise ConfigError(validation_problems(exc, SuiteConfig), origin) from None
+    return parse_model(SuiteConfig, data, origin, expected="a suite mapping")
 
 
 def load_suite(path: str | Path) -> SuiteConfig:

@@ -13,10 +13,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, Strict, ValidationError
+from pydantic import Field, Strict
 
-from tvc_gym.config.base import FrozenModel
-from tvc_gym.config.reading import ConfigError, load_yaml, validation_problems
+from tvc_gym.config.base import FrozenModel, parse_model
+from tvc_gym.config.reading import load_yaml
 
 __all__ = [
     "ALGORITHMS",
@@ -36,10 +36,7 @@ Rate = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 Discount = Annotated[float, Strict(), Field(gt=0.0, le=1.0)]
 
 
-_Frozen = FrozenModel  # this module's configuration base
-
-
-class EnvSection(_Frozen):
+class EnvSection(FrozenModel):
     """The training env: ``gym.make_vec(id, num_envs, config=config, overrides=overrides)``."""
 
     id: str = Field(default="TvcGym/AttitudeTracking-v0", min_length=1)
@@ -50,7 +47,7 @@ class EnvSection(_Frozen):
     )
 
 
-class NormalizeSection(_Frozen):
+class NormalizeSection(FrozenModel):
     """``VecNormalize`` settings (observations are in SI units: normalization matters)."""
 
     observations: bool = True
@@ -59,7 +56,7 @@ class NormalizeSection(_Frozen):
     clip_rewards: Real = Field(default=10.0, gt=0.0, le=1000.0)
 
 
-class PolicySection(_Frozen):
+class PolicySection(FrozenModel):
     """MLP policy (and value/critic) network."""
 
     net_arch: tuple[Annotated[int, Strict(), Field(ge=1, le=4096)], ...] = Field(
@@ -69,7 +66,7 @@ class PolicySection(_Frozen):
     log_std_init: Real = Field(default=-0.5, ge=-5.0, le=2.0, description="PPO only")
 
 
-class PPOParams(_Frozen):
+class PPOParams(FrozenModel):
     """``stable_baselines3.PPO`` hyperparameters (SB3 names and meanings)."""
 
     learning_rate: Real = Field(default=3e-4, gt=0.0, le=1.0)
@@ -85,7 +82,7 @@ class PPOParams(_Frozen):
     target_kl: Real | None = Field(default=None, gt=0.0, le=10.0)
 
 
-class _OffPolicyParams(_Frozen):
+class _OffPolicyParams(FrozenModel):
     learning_rate: Real = Field(default=3e-4, gt=0.0, le=1.0)
     buffer_size: Int = Field(default=1_000_000, ge=100, le=100_000_000)
     learning_starts: Int = Field(default=10_000, ge=0, le=10_000_000)
@@ -130,11 +127,11 @@ class TD3Params(_OffPolicyParams):
     action_noise_std: Real = Field(default=0.1, ge=0.0, le=1.0, description="[-] action units")
 
 
-ALGORITHMS: dict[str, type[_Frozen]] = {"ppo": PPOParams, "sac": SACParams, "td3": TD3Params}
+ALGORITHMS: dict[str, type[FrozenModel]] = {"ppo": PPOParams, "sac": SACParams, "td3": TD3Params}
 """Algorithm name -> its hyperparameter model."""
 
 
-class EvaluationSection(_Frozen):
+class EvaluationSection(FrozenModel):
     """Periodic evaluation on fixed seeds; the best model (``best_by``) is kept in ``best/``."""
 
     every_steps: Int = Field(default=50_000, ge=0, le=1_000_000_000, description="0: never")
@@ -154,7 +151,7 @@ class EvaluationSection(_Frozen):
     record_episodes: Int = Field(default=1, ge=1, le=64)
 
 
-class CheckpointSection(_Frozen):
+class CheckpointSection(FrozenModel):
     """Periodic checkpoints (model, normalization, replay buffer, counters)."""
 
     every_steps: Int = Field(default=100_000, ge=0, le=1_000_000_000, description="0: never")
@@ -162,7 +159,7 @@ class CheckpointSection(_Frozen):
     replay_buffer: bool = Field(default=True, description="SAC/TD3: save the replay buffer too")
 
 
-class TrainConfig(_Frozen):
+class TrainConfig(FrozenModel):
     """A training recipe (module docstring)."""
 
     algorithm: Literal["ppo", "sac", "td3"]
@@ -191,18 +188,9 @@ def parse_train_config(data: Any, origin: str | Path | None = None) -> TrainConf
     Raises:
         ConfigError: Listing every problem by dotted key (hyperparameters included).
     """
-    if not isinstance(data, Mapping):
-        raise ConfigError([f"(root): not a mapping, allowed a recipe mapping, got {data!r:.80}"],
-                          origin)  # fmt: skip
-    try:
-        config = TrainConfig.model_validate(data)
-    except ValidationError as exc:
-        raise ConfigError(validation_problems(exc, TrainConfig), origin) from None
-    model = ALGORITHMS[config.algorithm]
-    try:
-        model.model_validate(config.hyperparameters)
-    except ValidationError as exc:
-        raise ConfigError(validation_problems(exc, model, "hyperparameters"), origin) from None
+    config = parse_model(TrainConfig, data, origin, expected="a recipe mapping")
+    algorithm = ALGORITHMS[config.algorithm]
+    parse_model(algorithm, config.hyperparameters, origin, prefix="hyperparameters")
     return config
 
 

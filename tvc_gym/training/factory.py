@@ -9,34 +9,21 @@ the first reset; later episodes continue each row's episode stream.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from tvc_gym.config.merge import deep_merge
 from tvc_gym.training.config import TrainConfig
 
-__all__ = ["env_overrides", "make_model", "make_training_env", "merge"]
-
-
-def merge(base: Mapping[str, Any], extra: Mapping[str, Any]) -> dict[str, Any]:
-    """Deep merge of two mappings (``extra`` wins)."""
-    out = dict(base)
-    for key, value in extra.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = merge(out[key], value)
-        else:
-            out[key] = value
-    return out
+__all__ = ["env_overrides", "make_model", "make_training_env"]
 
 
 def env_overrides(config: TrainConfig, evaluation: bool = False) -> dict[str, Any]:
     """The env overrides of training (or of evaluation: ``evaluation.overrides`` merged on)."""
-    out = dict(config.env.overrides)
-    if evaluation:
-        out = merge(out, config.evaluation.overrides)
-    return out
+    extra = config.evaluation.overrides if evaluation else {}
+    return deep_merge(config.env.overrides, extra)
 
 
 def make_vector_env(config: TrainConfig, num_envs: int, evaluation: bool = False):
