@@ -19,7 +19,6 @@ does not exist is an error naming its path, never an empty table.
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -27,13 +26,13 @@ import yaml
 
 from tvc_gym.config.base import FrozenModel, parse_model
 from tvc_gym.config.reading import ConfigError, load_yaml
+from tvc_gym.config.shipped import shipped_config, shipped_config_dir
 
 __all__ = ["GAIN_DIR", "gains_for", "load_gain_file", "shipped_gain_file", "write_gain_file"]
 
-GAIN_DIR = Path(str(resources.files("tvc_gym.configs").joinpath("agents")))
+GAIN_DIR = shipped_config_dir("agents")
 """Where the shipped gain files live: ``configs/agents`` of the repository, installed as the
-package data ``tvc_gym/configs/agents`` of the wheel (the package is installed as plain files,
-not zipped, so this is a real folder in both cases)."""
+package data ``tvc_gym/configs/agents`` of the wheel (``tvc_gym.config.shipped``)."""
 
 M = TypeVar("M", bound=FrozenModel)
 
@@ -44,10 +43,7 @@ def shipped_gain_file(name: str) -> Path:
     Raises:
         FileNotFoundError: If the package does not ship it (a broken install), naming the path.
     """
-    path = GAIN_DIR / name
-    if not path.is_file():
-        raise FileNotFoundError(f"shipped gain file not found: {path} (reinstall tvc-gym)")
-    return path
+    return shipped_config(f"agents/{name}")
 
 
 def load_gain_file(path: str | Path) -> dict[str, Any]:

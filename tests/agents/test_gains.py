@@ -29,7 +29,7 @@ def test_a_missing_gain_file_is_an_error_naming_it(tmp_path):
     missing = tmp_path / "nope" / "pid.yaml"
     with pytest.raises(FileNotFoundError, match=str(missing)):
         load_gain_file(missing)
-    with pytest.raises(FileNotFoundError, match="shipped gain file not found: .*absent.yaml"):
+    with pytest.raises(FileNotFoundError, match="config file not found: .*agents/absent.yaml"):
         shipped_gain_file("absent.yaml")
 
 

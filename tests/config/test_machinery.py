@@ -159,3 +159,20 @@ def test_config_imports_nothing_above_it():
                 names = [node.module]
             for name in names:
                 assert not name.startswith(above), f"{path.name} imports {name}"
+
+
+def test_shipped_configs_are_package_resources():
+    from importlib import resources
+    from pathlib import Path
+
+    from tvc_gym.config.shipped import shipped_config, shipped_config_dir
+
+    root = Path(str(resources.files("tvc_gym.configs")))
+    assert shipped_config_dir() == root
+    assert shipped_config("benchmark/default.yaml") == root / "benchmark" / "default.yaml"
+    for kind in ("agents", "benchmark", "env", "train"):
+        assert any(shipped_config_dir(kind).glob("*.yaml")), kind
+    with pytest.raises(FileNotFoundError, match="not found: .*nothing.yaml"):
+        shipped_config("env/nothing.yaml")
+    with pytest.raises(FileNotFoundError, match="folder not found: .*nowhere"):
+        shipped_config_dir("nowhere")

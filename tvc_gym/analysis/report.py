@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
+from tvc_gym.analysis.envelope import trim_envelope
 from tvc_gym.analysis.linearize import linearize
 from tvc_gym.analysis.modes import modes_table
-from tvc_gym.analysis.envelope import trim_envelope
 from tvc_gym.analysis.trim import trim_hover, trim_level
 from tvc_gym.vehicle import load_vehicle
 
