@@ -13,6 +13,7 @@ task's defaults (``TASK_DEFAULTS``), so ``{"task": {"kind": "hover"}}`` is the w
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -148,6 +149,10 @@ class HoverTask(FrozenModel):
     initial: InitialConfig
     disturbance: DisturbanceConfig
 
+    heading_rad = radians_of(
+        "heading_deg", "Belly heading [rad]; nan: uniform random.", none=math.nan
+    )
+
 
 class PhysicsConfig(FrozenModel):
     """Integration: control step = ``substeps * dt_s``."""
@@ -209,6 +214,9 @@ class RewardConfig(FrozenModel):
     effort: Weight
     smoothness: Weight
     termination: Weight
+
+    attitude_scale_rad = radians_of("attitude_scale_deg", "Attitude error scale [rad].")
+    rate_scale_rad_s = radians_of("rate_scale_deg_s", "Body rate scale [rad/s].")
 
 
 class TerminationConfig(FrozenModel):

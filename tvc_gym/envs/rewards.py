@@ -64,9 +64,9 @@ def weights_vector(reward) -> np.ndarray:
     v = np.zeros(NW)
     for k, name in enumerate(REWARD_TERMS):
         v[k] = getattr(reward, name)
-    v[W_ATTITUDE_SCALE] = math.radians(reward.attitude_scale_deg)
+    v[W_ATTITUDE_SCALE] = reward.attitude_scale_rad
     v[W_AXIS : W_AXIS + 3] = reward.attitude_axis_weights
-    v[W_RATE_SCALE] = math.radians(reward.rate_scale_deg_s)
+    v[W_RATE_SCALE] = reward.rate_scale_rad_s
     v[W_AIRSPEED_SCALE] = reward.airspeed_scale_m_s
     v[W_ALTITUDE_SCALE] = reward.altitude_scale_m
     v[W_POSITION_SCALE] = reward.position_scale_m

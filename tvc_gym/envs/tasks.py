@@ -106,7 +106,7 @@ def sampling_settings(task) -> np.ndarray:
     else:
         s[S_KIND_CDF : S_KIND_CDF + 5] = 1.0  # always "hold"
         s[S_SMOOTH_FMAX] = 1.0
-        s[S_HEADING] = math.nan if task.heading_deg is None else math.radians(task.heading_deg)
+        s[S_HEADING] = task.heading_rad
         s[S_KICK_RATE] = task.disturbance.rate_rad_s
         if task.disturbance.rate_deg_s > 0.0:
             s[S_KICK_TIME : S_KICK_TIME + 2] = task.disturbance.time_s

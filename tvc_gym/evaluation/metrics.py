@@ -104,7 +104,7 @@ def _step_metrics(
     reached_90 = np.flatnonzero(s >= 0.9)
     rise = t[reached_90[0]] - t[reached_10[0]] if reached_90.size else math.nan
     overshoot = 100.0 * max(0.0, float(np.max(s)) - 1.0)
-    band = max(settings.settling_band * abs(span), math.radians(settings.settling_floor_deg))
+    band = max(settings.settling_band * abs(span), settings.settling_floor_rad)
     outside = np.flatnonzero(np.abs(after - target) > band)
     if outside.size == 0:
         settling = 0.0
@@ -153,7 +153,7 @@ def episode_metrics(batch: EpisodeBatch, settings: MetricSettings) -> dict[str, 
             amplitude = float(row[tk.R_AMPLITUDE])
             if int(row[tk.R_KIND]) != tk.K_STEP:
                 continue
-            if abs(amplitude) < math.radians(settings.min_step_deg):
+            if abs(amplitude) < settings.min_step_rad:
                 continue
             k0 = max(1, math.ceil(float(row[tk.R_START]) / dt - 1e-9))
             if k0 >= length:

@@ -31,6 +31,7 @@ from tvc_gym.config.reading import (
     Problem,
     load_yaml,
 )
+from tvc_gym.config.units import radians_of
 
 __all__ = [
     "WIND_LEVELS",
@@ -96,6 +97,9 @@ class MetricSettings(FrozenModel):
     bootstrap_samples: Annotated[int, Strict()] = Field(default=2000, ge=0, le=100000)
     confidence: Annotated[float, Strict()] = Field(default=0.95, gt=0.0, lt=1.0)
     bootstrap_seed: Annotated[int, Strict()] = Field(default=0, ge=0, le=2**62)
+
+    settling_floor_rad = radians_of("settling_floor_deg", "Smallest settling band [rad].")
+    min_step_rad = radians_of("min_step_deg", "Smaller steps give no step metrics [rad].")
 
 
 class SuiteConfig(FrozenModel):
