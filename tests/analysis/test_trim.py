@@ -193,3 +193,25 @@ def test_input_validation(tvc_av):
         trim_level(tvc_av, 18.0, ALTITUDE, params=np.zeros(3))
     with pytest.raises(ValueError, match="airspeeds_m_s"):
         trim_envelope(tvc_av, ALTITUDE, [20.0, 10.0])
+
+
+def test_envelope_builds_on_trim_never_the_reverse():
+    """One direction (no cycle, not even a function-local import): envelope imports trim."""
+    import ast
+    from pathlib import Path
+
+    import tvc_gym.analysis.envelope as envelope_module
+    import tvc_gym.analysis.trim as trim_module
+
+    def imported(module) -> set[str]:
+        tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+        names = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                names.add(node.module)
+            elif isinstance(node, ast.Import):
+                names.update(alias.name for alias in node.names)
+        return names
+
+    assert "tvc_gym.analysis.trim" in imported(envelope_module)
+    assert not any("envelope" in name for name in imported(trim_module))
