@@ -339,4 +339,3 @@ def trim_hover(vehicle, altitude_m: float, *, params: np.ndarray | None = None) 
         )
         results.append(_result(plant, "hover", x, z, names, lower, upper, 0.0, extra, notes))
     return _pick(results)
-
