@@ -299,7 +299,7 @@ def wind_config(base: WindConfig, choice: np.ndarray) -> WindConfig:
         update["steady"] = SteadyWindConfig(
             speed_m_s=float(choice[2]), direction_from_deg=float(choice[3])
         )
-    return base.model_copy(update=update)  # validated anew (config_base.FrozenModel)
+    return base.model_copy(update=update)  # validated anew (config.base.FrozenModel)
 
 
 class RandomizationConfig(FrozenModel):

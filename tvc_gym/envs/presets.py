@@ -1,4 +1,4 @@
-"""Task defaults and presets of the env configuration (data only; schema in ``config_env``).
+"""Task defaults and presets of the env configuration (data only; schema in ``envs.config``).
 
 A configuration names its task by ``task.kind`` and is merged onto ``TASK_DEFAULTS[kind]``;
 ``configs/env/<preset>.yaml`` spell the presets out (a test keeps them equal). Reward and
