@@ -32,13 +32,11 @@ def _setup(num_vehicles: int, serial: bool = False):
     from tvc_gym.physics.sensing import estimator as estimator_module
     from tvc_gym.physics.sensing import suite as sensors_module
 
-    suite = sensors_module.SensorSuite(None, num_vehicles, 0.01)
+    parallel = False if serial else None  # serial: the drivers' serial loops at any N
+    suite = sensors_module.SensorSuite(None, num_vehicles, 0.01, parallel=parallel)
     suite.reset(list(range(num_vehicles)))
-    estimator = estimator_module.AttitudeEstimator(None, num_vehicles)
+    estimator = estimator_module.AttitudeEstimator(None, num_vehicles, parallel=parallel)
     estimator.reset()
-    if serial:  # the drivers' serial loops (private attributes: a benchmark's view)
-        suite._kernel = sensors_module.measure_serial
-        estimator._kernel = estimator_module.estimate_serial
     rot = Rotation.random(num_vehicles, random_state=0)
     state = np.zeros((num_vehicles, sx.NX))
     state[:, sx.Q_BODY_TO_NED] = rot.as_quat(scalar_first=True)

@@ -31,6 +31,7 @@ import time, warnings
 warnings.simplefilter("ignore")
 t0 = time.perf_counter()
 import numpy as np
+from tvc_gym.config.packing import pack_wind
 from tvc_gym.config.wind import parse_wind
 from tvc_gym.physics.state import NX, Q0, VEL_U
 from tvc_gym.physics.wind.field import WindField, generate_turbulence
@@ -38,7 +39,7 @@ t1 = time.perf_counter()
 config = parse_wind({"shear": {"w20_m_s": 5.0}, "turbulence": {"model": "dryden"},
                      "gusts": [{"amplitude_m_s": [1, 0, 0], "length_m": [10, 10, 10]}]})
 for n in (1, 64):
-    field = WindField(config, n, 0.01)
+    field = WindField(pack_wind(config), n, 0.01)
     state = np.zeros((n, NX)); state[:, Q0] = 1.0; state[:, VEL_U] = 10.0
     field.advance(state, np.zeros((n, 3)), np.zeros((n, 3)))
 generate_turbulence("dryden", 30.0, 10.0, 1.0, 0.01, "light", 0)
@@ -68,22 +69,17 @@ def time_steps(
     kernels of both the simulator and the wind at any N (the per-vehicle compute cost, which
     idle worker threads do not inflate).
     """
+    from tvc_gym.config.packing import pack_wind
     from tvc_gym.config.wind import parse_wind
     from tvc_gym.physics.simulator import Simulator
     from tvc_gym.physics.wind.field import WindField
     from tvc_gym.vehicle import load_vehicle
 
     field = None
+    parallel = False if serial else None  # serial: the kernels a batch below the threshold uses
     if data is not None:
-        field = WindField(parse_wind(data), num_vehicles, 0.01)
-    sim = Simulator(load_vehicle("tvc_av"), num_vehicles, wind=field)
-    if serial:  # measurement device: the kernels the batch would use below the threshold
-        from tvc_gym.physics import simulator
-        from tvc_gym.physics.wind import field as wind
-
-        sim._kernel = simulator._step_serial
-        if field is not None:
-            field._kernel = wind.advance_serial
+        field = WindField(pack_wind(parse_wind(data)), num_vehicles, 0.01, parallel=parallel)
+    sim = Simulator(load_vehicle("tvc_av"), num_vehicles, wind=field, parallel=parallel)
     wall, cpu = [], []
     for run in range(runs + 1):
         sim.reset(

@@ -215,11 +215,12 @@ def still_air_figures(out: Path, stem: str, title: str, s, lin) -> list[Path]:
 
 def dryden_wind(args, control_dt_s: float):
     """The continuous Dryden turbulence of the run (MIL-F-8785C, ``tvc_gym.physics.wind.field``)."""
+    from tvc_gym.config.packing import pack_wind
     from tvc_gym.config.wind import parse_wind
     from tvc_gym.physics.wind.field import WindField
 
     config = parse_wind({"turbulence": {"model": "dryden", "intensity": args.turbulence}})
-    return WindField(config, num_vehicles=1, control_dt_s=control_dt_s)
+    return WindField(pack_wind(config), num_vehicles=1, control_dt_s=control_dt_s)
 
 
 def wind_figures(out: Path, stem: str, title: str, calm, windy) -> list[Path]:

@@ -8,7 +8,8 @@ fields exposed as ``*_rad`` properties, unknown keys rejected, every number plai
 
 Noise densities are written ``*_rthz`` (per root hertz) and random walks ``*_rts`` (per root
 second). Every field is a plain number, so a randomizer can draw a different ``SensorsConfig`` per
-vehicle (``SensorSuite.reset(seeds, configs)``).
+vehicle (packed by ``tvc_gym.config.packing.pack_sensors`` for
+``SensorSuite.reset(seeds, specs)``).
 
 >>> cfg = SensorsConfig()                                  # UM7 / VN-100-class defaults
 >>> cfg.imu.gyro.noise_density_rad_s_rthz                   # 6.1e-5 rad/s/sqrt(Hz)
@@ -29,6 +30,7 @@ from pydantic import Field, PrivateAttr, Strict, ValidationError
 
 from tvc_gym.config.base import FrozenModel
 from tvc_gym.config.reading import ConfigError, load_yaml, split_provenance, validation_problems
+from tvc_gym.physics.sensing.params import G0_MG, earth_field_ned_ut
 
 __all__ = [
     "G0_MG",
@@ -44,8 +46,6 @@ __all__ = [
     "parse_estimator",
     "parse_sensors",
 ]
-
-G0_MG = 9.80665e-3  # [m/s^2] one milli-g (standard gravity / 1000), for datasheet conversions
 
 Real = Annotated[float, Strict()]
 Samples = Annotated[int, Strict(), Field(ge=0, le=100)]
@@ -192,12 +192,7 @@ class MagnetometerConfig(_Frozen):
         """Earth field in NED [uT] from intensity, inclination and declination."""
         inc = math.radians(self.field_inclination_deg)
         dec = math.radians(self.field_declination_deg)
-        horizontal = self.field_intensity_ut * math.cos(inc)
-        return (
-            horizontal * math.cos(dec),
-            horizontal * math.sin(dec),
-            self.field_intensity_ut * math.sin(inc),
-        )
+        return earth_field_ned_ut(self.field_intensity_ut, inc, dec)
 
 
 class BarometerConfig(_Frozen):

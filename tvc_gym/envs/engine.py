@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from tvc_gym.config.packing import pack_estimator, pack_sensors, pack_wind
 from tvc_gym.config.randomization import wind_config
 from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs import actions as act
@@ -35,13 +36,12 @@ from tvc_gym.envs.starts import cached_vehicle, start_points
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
 from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
-from tvc_gym.physics.actuators import discretize_servos
 from tvc_gym.physics.rng import next_uniform, seed_streams
 from tvc_gym.physics.sensing.estimator import NOUT_ESTIMATE, AttitudeEstimator
 from tvc_gym.physics.sensing.params import NOUT
 from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.physics.simulator import Simulator
-from tvc_gym.physics.wind.field import WindField, coarse_step_warning
+from tvc_gym.physics.wind.field import WindField
 
 
 class StepOutputs(NamedTuple):
@@ -94,7 +94,8 @@ class Engine:
         self.wind_random = config.randomization_config.wind
         phys = config.physics
         calm = config.wind == WindConfig() and self.wind_random is None
-        self.wind = None if calm else WindField(config.wind, n, config.control_dt_s)
+        self._wind_packed = pack_wind(config.wind)  # the configured wind, packed once
+        self.wind = None if calm else WindField(self._wind_packed, n, config.control_dt_s)
         self.sim = Simulator(
             self.vehicle, n, dt_s=phys.dt_s, substeps=phys.substeps, integrator=phys.integrator,
             wind=self.wind,
@@ -115,7 +116,7 @@ class Engine:
         width = len(self.action_names)
         # The action map writes the simulator's own record of the held commands (what
         # ``Simulator.step`` would copy there), so the step copies nothing.
-        self._commands = self.sim._commands
+        self._commands = self.sim.kernel_arrays().commands
         self.clipped = np.zeros((n, width))
         self._previous = np.zeros((n, width))
         self.reference = np.zeros((n, 3, tk.NR))
@@ -146,14 +147,14 @@ class Engine:
         self.record_wind = np.full((n, len(WIND_CHOICES)), np.nan)
         # Kernel arguments bound once (every array is owned for the engine's life and written in
         # place), so a step does no attribute lookups.
-        sim = self.sim
+        sim = self.sim.kernel_arrays()
         self._sensing = source != "true"
         self._randomized = bool(
             self.sampler.size or self.noise_dist is not None or self.wind_random is not None
         )
         self._commit_args = (
-            sim.params, sim.state, sim._buffers, sim._heads, sim._commands, sim.diverged,
-            self.steps, sim.wind_ned_m_s, sim.gust_rates_body_rad_s, self._center,
+            sim.params, sim.state, sim.buffers, sim.heads, sim.commands, sim.diverged,
+            self.steps, sim.wind, sim.gust, self._center,
             config.action.center == "trim", self.record_initial_state,
             self.record_initial_commands,
         )  # fmt: skip
@@ -169,24 +170,36 @@ class Engine:
     def _owned_arrays(self) -> tuple:
         """The owners' arrays that a reset may reallocate (the workspace holds them)."""
         wind, suite = self.wind, self.source.suite
+        wind_arrays = None if wind is None else wind.kernel_arrays()
         return (
-            None if wind is None else wind._gusts,
-            None if wind is None else wind._data,
-            None if suite is None else suite._lines,
-            self.sim._buffers,
+            None if wind is None else wind_arrays.gusts,
+            None if wind is None else wind_arrays.data,
+            None if suite is None else suite.kernel_arrays().lines,
+            self.sim.kernel_arrays().buffers,
         )
 
     def _bind_workspace(self) -> None:
-        """(Re)build the ``workspace`` handle of every array ``engine_step`` uses."""
-        sim, n = self.sim, self.num_envs
+        """(Re)build the ``workspace`` handle of every array ``engine_step`` uses.
+
+        Each owner hands over its own arrays through its public ``kernel_arrays()``; a source
+        without wind, sensors or AHRS gets a one-vehicle stand-in (never run: the step's flags
+        skip it) so that the handle is typed the same for every configuration.
+        """
+        n = self.num_envs
+        sim = self.sim.kernel_arrays()
         wind = self.wind if self.wind is not None else WindField(None, 1, self.control_dt_s)
         source = self.source
         suite = source.suite
         if suite is None:
-            suite = SensorSuite(self.config.sensors, 1, self.control_dt_s)
+            suite = SensorSuite(pack_sensors(self.config.sensors), 1, self.control_dt_s)
         estimator = source.estimator
         if estimator is None:
-            estimator = AttitudeEstimator(self.config.estimator, 1)
+            estimator = AttitudeEstimator(pack_estimator(self.config.estimator), 1)
+        wind, suite, estimator = (
+            wind.kernel_arrays(),
+            suite.kernel_arrays(),
+            estimator.kernel_arrays(),
+        )
         values = {
             "parallel": n >= PARALLEL_MIN_VEHICLES,
             "source": kn.SOURCE_CODES[self.config.observation.source],
@@ -194,21 +207,21 @@ class Engine:
             "mode": self._mode, "center": self._center, "low": self._low, "high": self._high,
             "roll_range": self._roll_range, "commands": self._commands, "clipped": self.clipped,
             "state": sim.state, "params": sim.params,
-            "alpha_grid": sim._alpha, "mach_grid": sim._mach, "table": sim._table,
-            "coeffs": sim._coeffs, "delays": sim._delays, "buffers": sim._buffers,
-            "heads": sim._heads, "wind": sim.wind_ned_m_s, "gust": sim.gust_rates_body_rad_s,
-            "gravity": sim.gravity_m_s2, "dt": sim.dt_s, "substeps": sim.substeps,
-            "rigid_substeps": sim.rigid_substeps, "integrator": sim._integrator_id,
-            "scratch": sim._scratch, "trace": sim._trace, "diverged": sim.diverged,
-            "wind_params": wind._params, "wind_gusts": wind._gusts, "wind_data": wind._data,
-            "wind_rng": wind._rng, "wind_dt": wind.control_dt_s, "wind_flags": wind._flags,
-            "sensor_params": suite.params, "sensor_dyn": suite._dyn,
-            "sensor_clock": suite._clock, "sensor_lines": suite._lines,
-            "sensor_streams": suite._streams, "specific_force": self._imu_inputs[0],
+            "alpha_grid": sim.alpha_grid, "mach_grid": sim.mach_grid, "table": sim.table,
+            "coeffs": sim.coeffs, "delays": sim.delays, "buffers": sim.buffers,
+            "heads": sim.heads, "wind": sim.wind, "gust": sim.gust,
+            "gravity": sim.gravity, "dt": sim.dt, "substeps": sim.substeps,
+            "rigid_substeps": sim.rigid_substeps, "integrator": sim.integrator,
+            "scratch": sim.scratch, "trace": sim.trace, "diverged": sim.diverged,
+            "wind_params": wind.params, "wind_gusts": wind.gusts, "wind_data": wind.data,
+            "wind_rng": wind.rng, "wind_dt": wind.dt, "wind_flags": wind.flags,
+            "sensor_params": suite.params, "sensor_dyn": suite.dyn,
+            "sensor_clock": suite.clock, "sensor_lines": suite.lines,
+            "sensor_streams": suite.streams, "specific_force": self._imu_inputs[0],
             "angular_accel": self._imu_inputs[1], "raw": self._raw,
-            "est_params": estimator._params, "est_state": estimator._est,
-            "est_cov": estimator._cov, "est_work": estimator._work, "est_vec": estimator._vec,
-            "est_ready": estimator._ready, "control_dt": self.control_dt_s,
+            "est_params": estimator.params, "est_state": estimator.est,
+            "est_cov": estimator.cov, "est_work": estimator.work, "est_vec": estimator.vec,
+            "est_ready": estimator.ready, "control_dt": self.control_dt_s,
             "estimate": self._estimate,
             "measured": self._measured, "previous": self._previous, "reference": self.reference,
             "task": self.task, "steps": self.steps, "settings": self._settings,
@@ -292,9 +305,11 @@ class Engine:
         if self.wind is None:
             return None
         configs = [self.config.wind] * rows.size
+        winds = [self._wind_packed] * rows.size
         if self.wind_random is not None:
             configs = [wind_config(self.config.wind, choice) for choice in self.record_wind[rows]]
-        self.wind.reset(self.record_seeds[rows, 2].tolist(), configs, indices=rows)
+            winds = [pack_wind(c) for c in configs]
+        self.wind.reset(self.record_seeds[rows, 2].tolist(), winds, indices=rows)
         steady = np.array([c.steady.velocity_ned_m_s for c in configs], dtype=np.float64)
         if start is not None:  # a replayed start state already carries it
             kn.add_wind_to_velocity(start, steady)
@@ -303,11 +318,8 @@ class Engine:
     def _set_parameters(self, rows: np.ndarray, values: np.ndarray) -> None:
         params = self._nominal_batch[: rows.size].copy()
         self.sampler.apply(params, values)
-        self.sim.params[rows] = params
-        if self.sampler.servo_dynamics:  # the simulator's per-vehicle servo discretization
-            coeffs = np.empty((rows.size, sx.NUM_SERVOS, 6))
-            discretize_servos(params, self.sim.dt_s, coeffs)  # the set was checked at build
-            self.sim._coeffs[rows] = coeffs
+        # The set (servo dynamics included, delays excluded) was checked at build.
+        self.sim.set_rows(rows, params, servo_dynamics=self.sampler.servo_dynamics)
 
     def _unpack(self, rows, records: Sequence[Mapping], start, start_cmd) -> None:
         """Write replay records into the row arrays and the staging start arrays."""
@@ -378,9 +390,7 @@ class Engine:
         if result != OK:
             if result >= 0:
                 self._bad_action(actions, result)
-            if not self.wind._warned:  # the field's own warn-once flag (WindField.advance)
-                self.wind._warned = True
-                coarse_step_warning("WindField.advance", self.control_dt_s)
+            self.wind.warn_coarse_step()  # the field's own warn-once (as WindField.advance)
         self.sim.time_s += self.control_dt_s
 
     def _bad_action(self, a: np.ndarray, bad: int) -> None:

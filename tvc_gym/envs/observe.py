@@ -33,7 +33,7 @@ from tvc_gym.physics.frames import (
     rotate_ned_to_body,
 )
 from tvc_gym.physics.propulsion import rotor_speed_target
-from tvc_gym.physics.rng import _next_word
+from tvc_gym.physics.rng import next_word
 
 MODE_STEP = 0
 MODE_RESET = 1
@@ -109,7 +109,7 @@ def begin_episodes(
     """
     for j in range(rows.shape[0]):
         for k in range(NUM_WORDS):
-            words[j, k] = _next_word(streams, rows[j])
+            words[j, k] = next_word(streams, rows[j])
         one = np.uint64(1)
         seeds[rows[j], 0] = np.int64(words[j, W_EPISODE] >> one)
         seeds[rows[j], 1] = np.int64(words[j, W_SENSORS] >> one)

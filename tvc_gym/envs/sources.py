@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tvc_gym.config.packing import pack_estimator, pack_sensors
 from tvc_gym.config.sensors import EstimatorConfig, SensorsConfig
 from tvc_gym.physics.sensing.estimator import AttitudeEstimator
 from tvc_gym.physics.sensing.suite import SensorSuite
@@ -48,8 +49,12 @@ class MeasurementSource:
     ) -> None:
         self.source = source
         self.align_bias = align_bias
-        self.suite = None if source == "true" else SensorSuite(sensors, num, control_dt_s)
-        self.estimator = AttitudeEstimator(estimator, num) if source == "estimated" else None
+        self.suite = None
+        if source != "true":
+            self.suite = SensorSuite(pack_sensors(sensors), num, control_dt_s)
+        self.estimator = None
+        if source == "estimated":
+            self.estimator = AttitudeEstimator(pack_estimator(estimator), num)
 
     def reset_rows(self, rows, seeds, noise_scale, q_body_to_ned: np.ndarray) -> None:
         """Power on the sensors of ``rows`` and align their AHRS at ``q``.
@@ -68,5 +73,5 @@ class MeasurementSource:
             self.estimator.reset(q_body_to_ned, indices=rows, gyro_bias_rad_s=bias)
 
     def describe(self, i: int) -> dict | None:
-        """The sensor suite's record of vehicle i (seed, configuration, turn-on draws)."""
+        """The sensor suite's record of vehicle i (seed, spec, turn-on draws)."""
         return None if self.suite is None else self.suite.describe(i)

@@ -153,7 +153,12 @@ def _derive_states(words, key, out):
 
 
 @jit
-def _next_word(states, index):
+def next_word(states, index):
+    """Advance ``states[index]`` (a uint64 array element) and return its next 64-bit word.
+
+    SplitMix64: the state steps by the golden-ratio increment and the output is its finalizer;
+    ``next_uniform`` and the ziggurat normals are built on it.
+    """
     z = states[index] + _GOLDEN
     states[index] = z
     return _mix64(z)
@@ -162,13 +167,13 @@ def _next_word(states, index):
 @jit
 def next_uniform(states, index):
     """Advance ``states[index]`` (a uint64 array element) and return a uniform draw in (0, 1]."""
-    return ((_next_word(states, index) >> _S11) + _ONE) * _TWO_POW_M53
+    return ((next_word(states, index) >> _S11) + _ONE) * _TWO_POW_M53
 
 
 @jit
 def _layer_draw(states, index):
     """One word: the layer (low 7 bits) and a signed 32-bit abscissa (high 32 bits)."""
-    word = _next_word(states, index)
+    word = next_word(states, index)
     j = np.int64(word >> _S32)
     if j >= 2147483648:
         j -= 4294967296

@@ -32,7 +32,7 @@ from tvc_gym.physics._jit import (
     jit_parallel,
     jit_parallel_no_refcount,
 )
-from tvc_gym.physics.actuators import servo_delay_steps, servo_discretization
+from tvc_gym.physics.actuators import discretize_servos, servo_delay_steps, servo_discretization
 from tvc_gym.physics.aero import air_data
 from tvc_gym.physics.atmosphere import (
     G0,
@@ -247,6 +247,58 @@ def flight_outputs_parallel(state, params, alpha, mach, table, wind, gust, gravi
         )
 
 
+class SimulatorArrays(NamedTuple):
+    """The arrays and constants ``Simulator.step``'s kernel takes (``Simulator.kernel_arrays``).
+
+    Every array is the simulator's own (not a copy): a kernel that writes them advances the
+    simulator. ``set_params`` reallocates ``coeffs``, ``delays``, ``buffers`` and ``heads``, so
+    a holder of these arrays must fetch them again after it.
+
+    Attributes:
+        state: (N, NX) float64 state (``tvc_gym.physics.state`` layout).
+        params: (N,) ``PARAMS_DTYPE`` per-vehicle records.
+        alpha_grid: (A,) total angle-of-attack breakpoints of the aero tables [rad].
+        mach_grid: (M,) Mach breakpoints of the aero tables.
+        table: (A, M, C) aero coefficient tables (``tvc_gym.physics.aero``).
+        coeffs: (N, 6, 6) per-vehicle exact servo discretization (``servo_discretization``).
+        delays: (N, 6) int64 servo transport delays [substeps].
+        buffers: (N, 6, L) servo delay lines [rad].
+        heads: (N,) int64 delay-line write positions.
+        commands: (N, 7) the held commands: six servo angles [rad], throttle [0, 1].
+        wind: (N, 3) air-mass velocity at each vehicle, NED [m/s].
+        gust: (N, 3) gust angular rates, body axes [rad/s].
+        gravity: gravitational acceleration along +z NED [m/s^2].
+        dt: physics substep [s].
+        substeps: physics substeps per control step.
+        rigid_substeps: physics substeps per rigid-body integration step.
+        integrator: ``integrators.integrator_id`` of the integrator.
+        scratch: (N, SCRATCH_ROWS, W) per-vehicle scratch of the step.
+        trace: (N, NE, rigid_substeps + 1) per-vehicle effector samples of a step.
+        diverged: (N,) int64, 1 where the state became non-finite.
+    """
+
+    state: np.ndarray
+    params: np.ndarray
+    alpha_grid: np.ndarray
+    mach_grid: np.ndarray
+    table: np.ndarray
+    coeffs: np.ndarray
+    delays: np.ndarray
+    buffers: np.ndarray
+    heads: np.ndarray
+    commands: np.ndarray
+    wind: np.ndarray
+    gust: np.ndarray
+    gravity: float
+    dt: float
+    substeps: int
+    rigid_substeps: int
+    integrator: int
+    scratch: np.ndarray
+    trace: np.ndarray
+    diverged: np.ndarray
+
+
 class Simulator:
     """N TVC vehicles integrated in lock-step, open loop.
 
@@ -264,11 +316,13 @@ class Simulator:
             (default: all of them, one RK4 step per control step; 1 integrates the rigid body
             every ``dt_s``, 2.8x slower and ~15x more accurate: see ``model`` for the figures).
             The rigid step ``rigid_substeps * dt_s`` may not exceed 0.05 s.
-        wind: optional ``tvc_gym.physics.wind.field.WindField`` for the same N and control step.
-        Each
-            ``step`` first has it fill ``wind_ned_m_s`` and ``gust_rates_body_rad_s`` at the
+        wind: optional ``tvc_gym.physics.wind.field.WindField`` for the same N and control
+            step. Each ``step`` first has it fill ``wind_ned_m_s`` and ``gust_rates_body_rad_s`` at the
             current state; without it those arrays keep whatever the caller puts there (zeros:
             still air).
+        parallel: run the threaded (``prange``) driver; default (None) from N
+            (``N >= _jit.PARALLEL_MIN_VEHICLES``). Both drivers give identical results; the
+            choice is for measurements (``benchmarks/bench_wind.py``).
 
     The wind is held over the substeps of a control step (zero-order hold of exact samples).
     That is adequate: only the part of the gust spectrum above the control Nyquist frequency
@@ -294,6 +348,7 @@ class Simulator:
         params: np.ndarray | None = None,
         rigid_substeps: int | None = None,
         wind: WindField | None = None,
+        parallel: bool | None = None,
     ) -> None:
         if int(num_vehicles) != num_vehicles or num_vehicles < 1:
             raise ValueError(f"num_vehicles must be an integer >= 1, got {num_vehicles}")
@@ -334,7 +389,7 @@ class Simulator:
         self._scratch = np.zeros((n, model.SCRATCH_ROWS, max(sx.NX_RIGID, model.NH)))
         self._commands = np.zeros((n, sx.NU))
         self._trace = np.zeros((n, model.NE, self.rigid_substeps + 1))
-        threaded = n >= PARALLEL_MIN_VEHICLES
+        threaded = n >= PARALLEL_MIN_VEHICLES if parallel is None else bool(parallel)
         self._kernel = _step_parallel if threaded else _step_serial
         self._outputs_kernel = flight_outputs_parallel if threaded else flight_outputs_serial
         self.time_s = 0.0
@@ -368,6 +423,43 @@ class Simulator:
         length = int(self._delays.max()) + 1
         self._buffers = np.zeros((self.num_vehicles, sx.NUM_SERVOS, length))
         self._heads = np.zeros(self.num_vehicles, dtype=np.int64)
+
+    def set_rows(self, rows: np.ndarray, params: np.ndarray, *, servo_dynamics: bool) -> None:
+        """Replace the records of ``rows`` in place (an env reset of randomized vehicles).
+
+        Unlike ``set_params`` nothing is reallocated and nothing is checked beyond the shapes:
+        the records must come from a validated set (e.g. a randomization whose servo parameters
+        were checked with ``servo_discretization`` and whose delays do not vary).
+
+        Args:
+            rows: (k,) int64 distinct vehicle indices.
+            params: (k,) ``PARAMS_DTYPE`` records for them.
+            servo_dynamics: re-derive the servo discretization of ``rows`` (``coeffs``) from the
+                new records; False keeps it (the records' servo dynamics are the old ones).
+        """
+        if params.dtype != PARAMS_DTYPE or params.shape != rows.shape:
+            raise ValueError(
+                f"params must be a {rows.shape} array of PARAMS_DTYPE, "
+                f"got shape {params.shape} dtype {params.dtype}"
+            )
+        self.params[rows] = params
+        if servo_dynamics:
+            coeffs = np.empty((rows.size, sx.NUM_SERVOS, 6))
+            discretize_servos(params, self.dt_s, coeffs)
+            self._coeffs[rows] = coeffs
+
+    def kernel_arrays(self) -> SimulatorArrays:
+        """The simulator's own arrays and constants, as its step kernel takes them.
+
+        For a caller that runs the per-vehicle step kernels itself (the env engine's one-call
+        step, ``tvc_gym.envs.engine_step``); fetch them again after ``set_params``.
+        """
+        return SimulatorArrays(
+            self.state, self.params, self._alpha, self._mach, self._table, self._coeffs,
+            self._delays, self._buffers, self._heads, self._commands, self.wind_ned_m_s,
+            self.gust_rates_body_rad_s, self.gravity_m_s2, self.dt_s, self.substeps,
+            self.rigid_substeps, self._integrator_id, self._scratch, self._trace, self.diverged,
+        )  # fmt: skip
 
     def hold_commands(self) -> np.ndarray:
         """Commands that hold the current servo positions and throttle: an (N, 7) array copy."""

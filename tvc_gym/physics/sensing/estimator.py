@@ -11,8 +11,9 @@ paper's hardware (the UM7 and the VN-100 both run an EKF), it estimates the gyro
 covariance that sets its own gains (fast convergence from a large initial error, then low gain;
 no hand-tuned proportional/integral pair), and its 3-parameter error state on top of a
 quaternion has no singularity anywhere, pitch = +-90 deg included (the vehicle hovers nose up).
-Equations and references: ``tvc_gym.physics.sensing.mekf``; tuning:
-``tvc_gym.config.sensors.EstimatorConfig`` and docs/sensors.md section 7.
+Equations and references: ``tvc_gym.physics.sensing.mekf``; tuning: ``estimator_record`` (SI
+values; a configuration's: ``pack_estimator`` of the config layer, ``config/packing.py``) and
+docs/sensors.md section 7.
 
 Example:
     >>> estimator = AttitudeEstimator(None, num_vehicles=2)
@@ -25,7 +26,7 @@ Example:
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -53,10 +54,13 @@ from tvc_gym.physics.sensing.params import (
     vehicle_rows,
 )
 
-if TYPE_CHECKING:
-    from tvc_gym.config.sensors import EstimatorConfig
-
-__all__ = ["ESTIMATOR_PARAMS_DTYPE", "AttitudeEstimator", "EstimatorOutput"]
+__all__ = [
+    "ESTIMATOR_PARAMS_DTYPE",
+    "AttitudeEstimator",
+    "EstimatorArrays",
+    "EstimatorOutput",
+    "estimator_record",
+]
 
 
 ESTIMATOR_PARAMS_DTYPE = np.dtype(
@@ -101,26 +105,84 @@ class EstimatorOutput(NamedTuple):
     attitude_std_rad: np.ndarray
 
 
-def pack_estimator_params(config) -> np.ndarray:
-    """One ``ESTIMATOR_PARAMS_DTYPE`` record (as a (1,) array) from an ``EstimatorConfig``."""
+def estimator_record(
+    *,
+    gyro_noise_density_rad_s_rthz: float = math.radians(0.01),
+    gyro_bias_random_walk_rad_s_rts: float = math.radians(1e-3),
+    accel_noise_m_s2: float = 0.3,
+    accel_airspeed_gain_per_s: float = 1.0,
+    accel_residual_gain: float = 8.0,
+    accel_gate_m_s2: float = 3.0,
+    mag_vector: bool = True,
+    mag_noise_rad: float = math.radians(0.5),
+    heading_noise_rad: float = math.radians(3.0),
+    mag_declination_rad: float = 0.0,
+    mag_inclination_rad: float = math.radians(60.0),
+    mag_min_horizontal_fraction: float = 0.1,
+    initial_attitude_std_rad: float = math.radians(30.0),
+    initial_gyro_bias_std_rad_s: float = math.radians(0.2),
+) -> np.ndarray:
+    """One ``ESTIMATOR_PARAMS_DTYPE`` record (a (1,) array) from the filter's tuning, SI units.
+
+    The defaults are the documented tuning (docs/sensors.md section 7; the same values as
+    the config layer's default ``EstimatorConfig()``, packed by ``pack_estimator`` in
+    ``config/packing.py``; tested equal).
+
+    Args:
+        gyro_noise_density_rad_s_rthz: attitude process noise [rad/s/sqrt(Hz)].
+        gyro_bias_random_walk_rad_s_rts: bias process noise [rad/s/sqrt(s)].
+        accel_noise_m_s2: per-sample gravity-reference noise [m/s^2].
+        accel_airspeed_gain_per_s: added gravity noise per m/s of calibrated airspeed [1/s].
+        accel_residual_gain: noise inflation per rad of residual [-].
+        accel_gate_m_s2: skip the update where ``| |f| - g |`` exceeds this [m/s^2].
+        mag_vector: fuse the field's direction (True) or only its heading (False).
+        mag_noise_rad: per-sample field-direction noise [rad] (vector update).
+        heading_noise_rad: per-sample heading noise [rad] (heading update).
+        mag_declination_rad: reference declination, east of true north [rad].
+        mag_inclination_rad: reference dip, down positive [rad] (vector update).
+        mag_min_horizontal_fraction: skip the heading where ``|m_h| / |m|`` is below [-].
+        initial_attitude_std_rad: initial 1-sigma per axis [rad].
+        initial_gyro_bias_std_rad_s: initial bias 1-sigma per axis [rad/s].
+    """
     p = np.zeros(1, dtype=ESTIMATOR_PARAMS_DTYPE)
-    p["gyro_var"] = config.gyro_noise_density_rad_s_rthz**2
-    p["bias_var"] = config.gyro_bias_random_walk_rad_s_rts**2
-    p["accel_var"] = config.accel_noise_m_s2**2
-    p["accel_residual_gain"] = config.accel_residual_gain
-    p["accel_gate_m_s2"] = config.accel_gate_m_s2
-    p["heading_var"] = config.heading_noise_rad**2
-    p["declination_rad"] = config.mag_declination_rad
-    p["mag_min_horizontal_fraction"] = config.mag_min_horizontal_fraction
-    p["initial_attitude_var"] = config.initial_attitude_std_rad**2
-    p["initial_bias_var"] = config.initial_gyro_bias_std_rad_s**2
-    p["accel_airspeed_gain_per_s"] = config.accel_airspeed_gain_per_s
-    p["mag_vector"] = config.mag_update == "vector"
-    inc, dec = config.mag_inclination_rad, config.mag_declination_rad
+    p["gyro_var"] = gyro_noise_density_rad_s_rthz**2
+    p["bias_var"] = gyro_bias_random_walk_rad_s_rts**2
+    p["accel_var"] = accel_noise_m_s2**2
+    p["accel_residual_gain"] = accel_residual_gain
+    p["accel_gate_m_s2"] = accel_gate_m_s2
+    p["heading_var"] = heading_noise_rad**2
+    p["declination_rad"] = mag_declination_rad
+    p["mag_min_horizontal_fraction"] = mag_min_horizontal_fraction
+    p["initial_attitude_var"] = initial_attitude_std_rad**2
+    p["initial_bias_var"] = initial_gyro_bias_std_rad_s**2
+    p["accel_airspeed_gain_per_s"] = accel_airspeed_gain_per_s
+    p["mag_vector"] = bool(mag_vector)
+    inc, dec = mag_inclination_rad, mag_declination_rad
     p["mag_reference"][0] = (math.cos(inc) * math.cos(dec), math.cos(inc) * math.sin(dec),
                              math.sin(inc))  # fmt: skip
-    p["mag_var"] = config.mag_noise_rad**2
+    p["mag_var"] = mag_noise_rad**2
     return p
+
+
+class EstimatorArrays(NamedTuple):
+    """The arrays ``AttitudeEstimator.update``'s kernel takes (``kernel_arrays``), its own.
+
+    Attributes:
+        params: (1,) ``ESTIMATOR_PARAMS_DTYPE``, the tuning of every vehicle.
+        est: (N, NE) filter state: attitude quaternion, gyro bias, last gyro sample
+            (``mekf.E_*``).
+        cov: (N, 6, 6) error covariance (attitude [rad], bias [rad/s]).
+        work: (N, 3, 3, 3) per-vehicle scratch of the update.
+        vec: (N, 2, 6) per-vehicle scratch vectors of the update.
+        ready: (N,) int64: 0 waiting for a first sample, 1 given an attitude, 2 running.
+    """
+
+    params: np.ndarray
+    est: np.ndarray
+    cov: np.ndarray
+    work: np.ndarray
+    vec: np.ndarray
+    ready: np.ndarray
 
 
 @jit
@@ -209,12 +271,6 @@ def estimate_parallel(params, est, cov, work, vec, ready, raw, dt, out):
         estimate_vehicle(i, params[0], est, cov, work, vec, ready, raw, dt, out, True)
 
 
-def _default_config():
-    from tvc_gym.config.sensors import EstimatorConfig  # the config layer sits above physics
-
-    return EstimatorConfig()
-
-
 def _assemble(readings, n: int) -> np.ndarray:
     """The (N, NOUT) sample array from an object with gyro, accelerometer and magnetometer.
 
@@ -249,23 +305,47 @@ class AttitudeEstimator:
     """The AHRS of N vehicles (one tuning for all; see the module docstring).
 
     Args:
-        config: a ``tvc_gym.config.sensors.EstimatorConfig`` (None: the documented defaults).
+        params: the tuning, a (1,) ``ESTIMATOR_PARAMS_DTYPE`` array (``estimator_record``;
+            from a configuration: ``pack_estimator`` in ``config/packing.py``); None: the
+            documented defaults, ``estimator_record()``. Copied.
         num_vehicles: batch size N >= 1.
+        parallel: run the threaded (``prange``) driver; default (None) from N
+            (``N >= PARALLEL_MIN_VEHICLES``). Both give identical results.
     """
 
-    def __init__(self, config: EstimatorConfig | None, num_vehicles: int) -> None:
+    def __init__(
+        self, params: np.ndarray | None, num_vehicles: int, *, parallel: bool | None = None
+    ) -> None:
         if int(num_vehicles) != num_vehicles or num_vehicles < 1:
             raise ValueError(f"num_vehicles must be an integer >= 1, got {num_vehicles}")
         self.num_vehicles = n = int(num_vehicles)
-        self.config = _default_config() if config is None else config
-        self._params = pack_estimator_params(self.config)
+        if params is None:
+            params = estimator_record()
+        if not (isinstance(params, np.ndarray) and params.dtype == ESTIMATOR_PARAMS_DTYPE
+                and params.shape == (1,)):  # fmt: skip
+            raise ValueError(
+                "params must be a (1,) array of ESTIMATOR_PARAMS_DTYPE (estimator_record), "
+                f"got {type(params).__name__} {getattr(params, 'shape', '')} "
+                f"{getattr(params, 'dtype', '')}"
+            )
+        self.params = params.copy()
         self._est = np.zeros((n, NE))
         self._est[:, E_Q] = 1.0
         self._cov = np.zeros((n, 6, 6))
         self._work = np.zeros((n, 3, 3, 3))
         self._vec = np.zeros((n, 2, 6))
         self._ready = np.zeros(n, dtype=np.int64)
-        self._kernel = estimate_parallel if n >= PARALLEL_MIN_VEHICLES else estimate_serial
+        threaded = n >= PARALLEL_MIN_VEHICLES if parallel is None else bool(parallel)
+        self._kernel = estimate_parallel if threaded else estimate_serial
+
+    def kernel_arrays(self) -> EstimatorArrays:
+        """The estimator's own arrays, as its update kernel takes them (not copies).
+
+        For a caller that runs ``estimate_vehicle`` itself (the env engine's one-call step).
+        """
+        return EstimatorArrays(
+            self.params, self._est, self._cov, self._work, self._vec, self._ready
+        )
 
     def reset(
         self,
@@ -273,7 +353,7 @@ class AttitudeEstimator:
         indices=None,
         gyro_bias_rad_s: np.ndarray | None = None,
     ) -> None:
-        """Restart the filter: initial covariance from the configuration.
+        """Restart the filter: initial covariance from the tuning record.
 
         Args:
             q_body_to_ned: (N, 4) (or (len(indices), 4), or (4,) for all) initial guess;
@@ -301,7 +381,7 @@ class AttitudeEstimator:
             bias = np.broadcast_to(bias, (k, 3)) if bias.shape == (3,) else bias
             if bias.shape != (k, 3):
                 raise ValueError(f"gyro_bias_rad_s must have shape ({k}, 3), got {bias.shape}")
-        bad = _reset_rows(self._params[0], self._est, self._cov, self._ready, rows, q, bias, given)
+        bad = _reset_rows(self.params[0], self._est, self._cov, self._ready, rows, q, bias, given)
         if bad >= 0:
             raise ValueError(
                 f"q_body_to_ned and gyro_bias_rad_s must be finite and q nonzero; row {bad}: "
@@ -332,7 +412,7 @@ class AttitudeEstimator:
             raw = _assemble(readings, n)
         out = np.empty((n, NOUT_ESTIMATE))
         self._kernel(
-            self._params, self._est, self._cov, self._work, self._vec, self._ready, raw,
+            self.params, self._est, self._cov, self._work, self._vec, self._ready, raw,
             float(dt_s), out,
         )  # fmt: skip
         return EstimatorOutput(

@@ -1,9 +1,14 @@
-"""Packed per-vehicle sensor parameters and the layout of the sensors' per-vehicle state.
+"""Sensor specifications, their discretization for the kernels, and the sensors' state layout.
 
-``pack_sensor_params`` turns one sensors configuration per vehicle (a
-``tvc_gym.config.sensors.SensorsConfig``, read by attribute: this module does not import the
-config layer) into an (N,) record array of ``SENSOR_PARAMS_DTYPE`` for the kernels, with every
-discrete-time coefficient derived once from the configured rates and the control step:
+Two record types, both plain numpy structured arrays (this package never imports the
+configuration layer; ``config/packing.py``'s ``pack_sensors`` fills a spec from a
+``SensorsConfig``):
+
+- ``SENSOR_SPEC_DTYPE``: one sensor suite as specified, continuous-time, SI units (noise
+  densities, bias instabilities, rates, ...); ``default_sensor_spec()`` is the documented default
+  suite (docs/sensors.md; equal to the config layer's packing of its default configuration);
+- ``SENSOR_PARAMS_DTYPE``: what the kernels read, ``discretize_spec(record, spec, control_dt_s)``
+  of a spec for the control step, with every discrete-time coefficient derived once:
 
 - white noise of density ``N`` sampled every ``T_s``: per-sample std ``N / sqrt(T_s)`` (so the
   Allan deviation at tau is ``N / sqrt(tau)``; IEEE Std 952-1997 annex C);
@@ -33,7 +38,6 @@ NUM_SENSORS = 5
 TURN_ON = 5  # random stream of the reset-time draws
 NUM_STREAMS = 6
 SENSOR_NAMES = ("gyro", "accel", "magnetometer", "barometer", "pitot")
-_CONFIG_KEYS = ("imu.gyro", "imu.accel", "magnetometer", "barometer", "pitot")
 
 # Per-vehicle float state (N, ND): IMU index k = GYRO or ACCEL, axis j.
 D_GM = 0  # + 3 k + j: Gauss-Markov bias
@@ -147,31 +151,141 @@ FLICKER_ADEV_FLOOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
 """0.6643: Allan floor of flicker (1/f) noise per unit IEEE-952 bias-instability coefficient B."""
 
 
-def _hold_steps(rate_hz: float | None, control_dt_s: float, key: str) -> int:
-    """Control steps per sample; the rate must divide the control rate."""
-    if rate_hz is None:
+SENSOR_SPEC_DTYPE = np.dtype(
+    [
+        # Per sensor (``SENSOR_NAMES`` order).
+        ("rate_hz", F8, (NUM_SENSORS,)),  # [Hz] sample rate; 0: every control step
+        ("latency_samples", I8, (NUM_SENSORS,)),  # transport delay, in samples of that sensor
+        # IMU, index GYRO (rad/s) or ACCEL (m/s^2).
+        ("imu_noise_density", F8, (2,)),  # [rad/s/sqrt(Hz) | m/s^2/sqrt(Hz)] white noise
+        ("imu_bias_instability", F8, (2,)),  # [rad/s | m/s^2] Allan-deviation floor
+        ("imu_bias_correlation_time_s", F8, (2,)),  # Gauss-Markov correlation time
+        ("imu_bias_random_walk", F8, (2,)),  # [rad/s/sqrt(s) | m/s^2/sqrt(s)]
+        ("imu_turn_on_bias_std", F8, (2,)),  # [rad/s | m/s^2] per-axis bias drawn at reset
+        ("imu_scale_factor_std", F8, (2,)),  # [-] per axis
+        ("imu_misalignment_std_rad", F8, (2,)),  # per off-diagonal element
+        ("imu_range", F8, (2,)),  # [rad/s | m/s^2] saturation
+        ("imu_quantization", F8, (2,)),  # [rad/s | m/s^2]; 0: none
+        ("lever_arm_m", F8, (3,)),  # IMU position from the CG, body FRD axes
+        # Magnetometer [uT].
+        ("mag_field_ned_ut", F8, (3,)),  # earth field, NED (``earth_field_ned_ut``)
+        ("mag_hard_iron_ut", F8, (3,)),  # constant offset, body axes
+        ("mag_soft_iron", F8, (3, 3)),  # [-] applied to the body-axis field
+        ("mag_noise_density_ut_rthz", F8),
+        ("mag_range_ut", F8),  # saturation
+        # Barometer [Pa].
+        ("baro_noise_std_pa", F8),  # white, per sample
+        ("baro_turn_on_bias_std_pa", F8),
+        ("baro_bias_random_walk_pa_rts", F8),
+        ("baro_time_constant_s", F8),  # first-order (pneumatic) lag; 0: none
+        # Pitot [Pa].
+        ("pitot_noise_std_pa", F8),  # white, per sample
+        ("pitot_turn_on_bias_std_pa", F8),
+        ("pitot_min_airspeed_m_s", F8),  # IAS below this reads 0
+        ("pitot_position_error_ratio", F8),  # [-] installation error dqc/qc (IAS vs CAS)
+    ]
+)
+"""One sensor suite as specified (continuous time, SI units): see the field comments."""
+
+G0_MG = 9.80665e-3
+"""[m/s^2] one milli-g (standard gravity / 1000), for datasheet conversions."""
+
+
+def earth_field_ned_ut(
+    intensity_ut: float, inclination_rad: float, declination_rad: float
+) -> tuple[float, float, float]:
+    """The earth's magnetic field in NED [uT] from its intensity, dip (down +) and declination."""
+    horizontal = intensity_ut * math.cos(inclination_rad)
+    return (
+        horizontal * math.cos(declination_rad),
+        horizontal * math.sin(declination_rad),
+        intensity_ut * math.sin(inclination_rad),
+    )
+
+
+def default_sensor_spec() -> np.void:
+    """The documented default suite (UM7 / VN-100-class figures; docs/sensors.md sections 2-5).
+
+    A fresh ``SENSOR_SPEC_DTYPE`` record: gyro 0.0035 deg/s/sqrt(Hz), 10 deg/h bias instability
+    (T_c 100 s), 0.1 deg/s turn-on bias; accelerometer 0.14 mg/sqrt(Hz), 0.04 mg, 2 mg turn-on;
+    both 1e-3 scale factor, 0.05 deg misalignment, 2000 deg/s and 16 g ranges; magnetometer in a
+    50 uT field dipping 60 deg, 0.014 uT/sqrt(Hz), 250 uT range; barometer 1.2 Pa, 0.05
+    Pa/sqrt(s) drift, 20 ms lag; pitot 1 Pa, 3 m/s threshold; every sensor at the control rate
+    without latency. The same values as the config layer's default ``SensorsConfig()`` (tested).
+    """
+    spec = np.zeros(1, dtype=SENSOR_SPEC_DTYPE)[0]
+    spec["imu_noise_density"] = (math.radians(0.0035), 0.14 * G0_MG)
+    spec["imu_bias_instability"] = (math.radians(10.0) / 3600.0, 0.04 * G0_MG)
+    spec["imu_bias_correlation_time_s"] = (100.0, 100.0)
+    spec["imu_turn_on_bias_std"] = (math.radians(0.1), 2.0 * G0_MG)
+    spec["imu_scale_factor_std"] = (1e-3, 1e-3)
+    spec["imu_misalignment_std_rad"] = (math.radians(0.05), math.radians(0.05))
+    spec["imu_range"] = (math.radians(2000.0), 16_000.0 * G0_MG)
+    spec["mag_field_ned_ut"] = earth_field_ned_ut(50.0, math.radians(60.0), math.radians(0.0))
+    spec["mag_soft_iron"] = np.eye(3)
+    spec["mag_noise_density_ut_rthz"] = 0.014
+    spec["mag_range_ut"] = 250.0
+    spec["baro_noise_std_pa"] = 1.2
+    spec["baro_bias_random_walk_pa_rts"] = 0.05
+    spec["baro_time_constant_s"] = 0.02
+    spec["pitot_noise_std_pa"] = 1.0
+    spec["pitot_min_airspeed_m_s"] = 3.0
+    return spec
+
+
+def as_sensor_spec(value, name: str = "spec") -> np.void:
+    """``value`` as one ``SENSOR_SPEC_DTYPE`` record (a record, or a (1,) or () array of one).
+
+    Raises:
+        ValueError: anything else, naming ``name``.
+    """
+    if isinstance(value, np.void | np.ndarray) and value.dtype == SENSOR_SPEC_DTYPE:
+        if isinstance(value, np.void):
+            return value
+        if value.shape in ((), (1,)):
+            return value.reshape(1)[0]
+    raise ValueError(
+        f"{name} must be one SENSOR_SPEC_DTYPE record (default_sensor_spec(), or the config "
+        f"layer's pack_sensors), got {type(value).__name__} {getattr(value, 'dtype', '')}"
+    )
+
+
+def spec_to_dict(spec: np.void) -> dict:
+    """A spec record as plain Python values (JSON-serialisable; ``spec_from_dict`` inverts it)."""
+    return {name: spec[name].tolist() for name in SENSOR_SPEC_DTYPE.names}
+
+
+def spec_from_dict(values) -> np.void:
+    """The ``SENSOR_SPEC_DTYPE`` record of ``spec_to_dict``'s mapping (every field, no other).
+
+    Raises:
+        ValueError: missing or unknown fields, naming them.
+    """
+    names = set(SENSOR_SPEC_DTYPE.names)
+    missing, extra = sorted(names - set(values)), sorted(set(values) - names)
+    if missing or extra:
+        raise ValueError(f"sensor spec fields: missing {missing}, unknown {extra}")
+    spec = np.zeros(1, dtype=SENSOR_SPEC_DTYPE)[0]
+    for name in SENSOR_SPEC_DTYPE.names:
+        spec[name] = values[name]
+    return spec
+
+
+def _hold_steps(rate_hz: float, control_dt_s: float, name: str) -> int:
+    """Control steps per sample (1 for rate 0: every step); the rate must divide the control rate."""
+    if rate_hz == 0.0:
         return 1
     ratio = 1.0 / (rate_hz * control_dt_s)
-    steps = round(ratio)
-    if steps < 1 or abs(ratio - steps) > 1e-9 * steps:
+    steps = round(ratio) if math.isfinite(ratio) else 0
+    if rate_hz < 0.0 or steps < 1 or abs(ratio - steps) > 1e-9 * steps:
         control_rate = 1.0 / control_dt_s
         raise ValueError(
-            f"{key}.rate_hz: not compatible with the control rate {control_rate:g} Hz (sensors "
+            f"{name}.rate_hz: not compatible with the control rate {control_rate:g} Hz (sensors "
             "are sampled once per control step and held), allowed the control rate divided by "
             f"an integer ({control_rate:g}, {control_rate / 2:g}, {control_rate / 3:g}, ... Hz), "
             f"got {rate_hz:g}"
         )
     return steps
-
-
-def _sensor_sections(config) -> tuple:
-    return (
-        config.imu.gyro,
-        config.imu.accel,
-        config.magnetometer,
-        config.barometer,
-        config.pitot,
-    )
 
 
 WHITE_NOISE_FIELDS = (
@@ -183,63 +297,56 @@ WHITE_NOISE_FIELDS = (
 """Record fields of the white-noise standard deviations (linear in the configured levels)."""
 
 
-def pack_one(record: np.void | np.ndarray, config, control_dt_s: float) -> None:
-    """Fill one ``SENSOR_PARAMS_DTYPE`` record from a sensors configuration (see module doc)."""
-    sections = _sensor_sections(config)
-    for s, (section, key) in enumerate(zip(sections, _CONFIG_KEYS, strict=True)):
-        steps = _hold_steps(section.rate_hz, control_dt_s, key)
+def discretize_spec(record: np.void | np.ndarray, spec: np.void, control_dt_s: float) -> None:
+    """Fill one ``SENSOR_PARAMS_DTYPE`` record from a ``SENSOR_SPEC_DTYPE`` spec (module doc).
+
+    Raises:
+        ValueError: a sensor rate that does not divide the control rate, naming the sensor.
+    """
+    for s, name in enumerate(SENSOR_NAMES):
+        steps = _hold_steps(float(spec["rate_hz"][s]), control_dt_s, name)
         record["hold_steps"][s] = steps
-        record["delay_samples"][s] = section.latency_samples
+        record["delay_samples"][s] = spec["latency_samples"][s]
         record["sample_period_s"][s] = steps * control_dt_s
-    gyro, accel, mag, baro, pitot = sections
-    imu = (
-        (gyro.noise_density_rad_s_rthz, gyro.bias_instability_rad_s,
-         gyro.bias_correlation_time_s, gyro.bias_random_walk_rad_s_rts,
-         gyro.turn_on_bias_std_rad_s, gyro.scale_factor_std, gyro.misalignment_std_rad,
-         gyro.range_rad_s, gyro.quantization_rad_s),
-        (accel.noise_density_m_s2_rthz, accel.bias_instability_m_s2,
-         accel.bias_correlation_time_s, accel.bias_random_walk_m_s2_rts,
-         accel.turn_on_bias_std_m_s2, accel.scale_factor_std, accel.misalignment_std_rad,
-         accel.range_m_s2, accel.quantization_m_s2),
-    )  # fmt: skip
-    for k, (density, floor, tc, walk, turn_on, scale, misalign, limit, quantum) in enumerate(imu):
+    for k in (GYRO, ACCEL):
         period = record["sample_period_s"][k]
-        sigma = floor / GM_ADEV_PEAK
-        record["imu_white_std"][k] = density / math.sqrt(period)
+        tc = spec["imu_bias_correlation_time_s"][k]
+        sigma = spec["imu_bias_instability"][k] / GM_ADEV_PEAK
+        record["imu_white_std"][k] = spec["imu_noise_density"][k] / math.sqrt(period)
         record["imu_gm_sigma"][k] = sigma
         record["imu_gm_phi"][k] = math.exp(-period / tc)
         record["imu_gm_drive"][k] = sigma * math.sqrt(-math.expm1(-2.0 * period / tc))
-        record["imu_rw_step"][k] = walk * math.sqrt(period)
-        record["imu_turn_on_std"][k] = turn_on
-        record["imu_scale_std"][k] = scale
-        record["imu_misalignment_std"][k] = misalign
-        record["imu_range"][k] = limit
-        record["imu_quantization"][k] = quantum
-    record["lever_arm_m"][:] = config.imu.lever_arm_m
-    record["mag_field_ned_ut"][:] = mag.field_ned_ut
-    record["mag_hard_iron_ut"][:] = mag.hard_iron_ut
-    record["mag_soft_iron"][:] = mag.soft_iron
-    record["mag_white_std_ut"] = mag.noise_density_ut_rthz / math.sqrt(
+        record["imu_rw_step"][k] = spec["imu_bias_random_walk"][k] * math.sqrt(period)
+        record["imu_turn_on_std"][k] = spec["imu_turn_on_bias_std"][k]
+        record["imu_scale_std"][k] = spec["imu_scale_factor_std"][k]
+        record["imu_misalignment_std"][k] = spec["imu_misalignment_std_rad"][k]
+        record["imu_range"][k] = spec["imu_range"][k]
+        record["imu_quantization"][k] = spec["imu_quantization"][k]
+    record["lever_arm_m"][:] = spec["lever_arm_m"]
+    record["mag_field_ned_ut"][:] = spec["mag_field_ned_ut"]
+    record["mag_hard_iron_ut"][:] = spec["mag_hard_iron_ut"]
+    record["mag_soft_iron"][:] = spec["mag_soft_iron"]
+    record["mag_white_std_ut"] = spec["mag_noise_density_ut_rthz"] / math.sqrt(
         record["sample_period_s"][MAG]
     )
-    record["mag_range_ut"] = mag.range_ut
+    record["mag_range_ut"] = spec["mag_range_ut"]
     baro_period = record["sample_period_s"][BARO]
-    record["baro_white_std_pa"] = baro.noise_std_pa
-    record["baro_turn_on_std_pa"] = baro.turn_on_bias_std_pa
-    record["baro_rw_step_pa"] = baro.bias_random_walk_pa_rts * math.sqrt(baro_period)
-    tau = baro.time_constant_s
+    record["baro_white_std_pa"] = spec["baro_noise_std_pa"]
+    record["baro_turn_on_std_pa"] = spec["baro_turn_on_bias_std_pa"]
+    record["baro_rw_step_pa"] = spec["baro_bias_random_walk_pa_rts"] * math.sqrt(baro_period)
+    tau = spec["baro_time_constant_s"]
     record["baro_lag_alpha"] = math.exp(-baro_period / tau) if tau > 0.0 else 0.0
-    record["pitot_white_std_pa"] = pitot.noise_std_pa
-    record["pitot_turn_on_std_pa"] = pitot.turn_on_bias_std_pa
-    record["pitot_min_airspeed_m_s"] = pitot.min_airspeed_m_s
-    record["pitot_position_error"] = pitot.position_error_ratio
+    record["pitot_white_std_pa"] = spec["pitot_noise_std_pa"]
+    record["pitot_turn_on_std_pa"] = spec["pitot_turn_on_bias_std_pa"]
+    record["pitot_min_airspeed_m_s"] = spec["pitot_min_airspeed_m_s"]
+    record["pitot_position_error"] = spec["pitot_position_error_ratio"]
 
 
-def pack_sensor_params(configs: Sequence, control_dt_s: float) -> np.ndarray:
-    """Pack one record per vehicle.
+def discretize_specs(specs: Sequence[np.void], control_dt_s: float) -> np.ndarray:
+    """One ``SENSOR_PARAMS_DTYPE`` record per spec.
 
     Args:
-        configs: one ``SensorsConfig`` per vehicle.
+        specs: one ``SENSOR_SPEC_DTYPE`` record per vehicle.
         control_dt_s: the control step [s] at which ``SensorSuite.measure`` is called.
 
     Returns:
@@ -248,9 +355,9 @@ def pack_sensor_params(configs: Sequence, control_dt_s: float) -> np.ndarray:
     Raises:
         ValueError: a sensor rate that does not divide the control rate.
     """
-    params = np.zeros(len(configs), dtype=SENSOR_PARAMS_DTYPE)
-    for i, config in enumerate(configs):
-        pack_one(params[i], config, control_dt_s)
+    params = np.zeros(len(specs), dtype=SENSOR_PARAMS_DTYPE)
+    for i, spec in enumerate(specs):
+        discretize_spec(params[i], as_sensor_spec(spec, f"specs[{i}]"), control_dt_s)
     return params
 
 

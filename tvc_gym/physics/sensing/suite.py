@@ -9,13 +9,15 @@ Timing: ``measure`` is called once per control step, after the physics step. A s
 ``rate_hz`` is lower samples every ``control_rate / rate_hz`` steps (an integer, checked) and holds
 its last sample in between (zero-order hold); ``latency_samples`` delays its output by that many
 of its own samples. The first measurement after ``reset`` fills the delay lines (no start-up
-transient). Models and defaults: ``tvc_gym.physics.sensing.models`` and ``docs/sensors.md``.
+transient). Models: ``tvc_gym.physics.sensing.models``; the suite is specified by one
+``SENSOR_SPEC_DTYPE`` record per vehicle (``sensing.params``: ``default_sensor_spec()``, or a
+configuration packed by the config layer's ``pack_sensors``); ``docs/sensors.md``.
 
 Example:
     >>> from tvc_gym.physics.simulator import Simulator
     >>> from tvc_gym.vehicle import load_vehicle
     >>> sim = Simulator(load_vehicle("tvc_av"), num_vehicles=2)
-    >>> suite = SensorSuite(None, num_vehicles=2, control_dt_s=sim.control_dt_s)
+    >>> suite = SensorSuite(None, num_vehicles=2, control_dt_s=sim.control_dt_s)  # default spec
     >>> suite.reset(seeds=[1, 2])
     >>> sim.step(sim.hold_commands())
     >>> out = sim.outputs()
@@ -29,7 +31,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -78,14 +80,20 @@ from tvc_gym.physics.sensing.params import (
     SENSOR_NAMES,
     SENSOR_PARAMS_DTYPE,
     WHITE_NOISE_FIELDS,
-    pack_one,
+    as_sensor_spec,
+    default_sensor_spec,
+    discretize_spec,
+    spec_to_dict,
     vehicle_rows,
 )
 
-if TYPE_CHECKING:
-    from tvc_gym.config.sensors import SensorsConfig
-
-__all__ = ["PARALLEL_MIN_VEHICLES", "SENSOR_NAMES", "SensorReadings", "SensorSuite"]
+__all__ = [
+    "PARALLEL_MIN_VEHICLES",
+    "SENSOR_NAMES",
+    "SensorArrays",
+    "SensorReadings",
+    "SensorSuite",
+]
 
 
 class SensorReadings(NamedTuple):
@@ -257,10 +265,25 @@ def _reset_rows(params, dyn, clock, lines, streams, rows):
         draw_turn_on(params[i], dyn, streams, i)
 
 
-def _default_config():
-    from tvc_gym.config.sensors import SensorsConfig  # the config layer sits above physics
+class SensorArrays(NamedTuple):
+    """The arrays ``SensorSuite.measure``'s kernel takes (``SensorSuite.kernel_arrays``).
 
-    return SensorsConfig()
+    The suite's own arrays, not copies. A ``reset`` with longer delay lines reallocates
+    ``lines``: fetch them again after one.
+
+    Attributes:
+        params: (N,) ``SENSOR_PARAMS_DTYPE`` discretized per-vehicle parameters.
+        dyn: (N, ND) float state: biases, scale/misalignment matrices, lags (``D_*``).
+        clock: (N, 2) int64: control steps since reset, started flag (``C_*``).
+        lines: (N, 5, L, 3) per-sensor delay lines of samples.
+        streams: (N, NUM_STREAMS) uint64 random streams (one per sensor, plus turn-on).
+    """
+
+    params: np.ndarray
+    dyn: np.ndarray
+    clock: np.ndarray
+    lines: np.ndarray
+    streams: np.ndarray
 
 
 def _rows(name: str, value, n: int, width: int) -> np.ndarray:
@@ -277,16 +300,26 @@ class SensorSuite:
     """The sensors of N vehicles (see the module docstring).
 
     Args:
-        config: a ``tvc_gym.config.sensors.SensorsConfig`` for every vehicle (None: defaults).
+        spec: the ``SENSOR_SPEC_DTYPE`` record of every vehicle (``sensing.params``); None: the
+            documented defaults, ``default_sensor_spec()``. From a configuration: the config
+            layer's ``pack_sensors``. Copied.
         num_vehicles: batch size N >= 1.
         control_dt_s: the interval between ``measure`` calls [s].
+        parallel: run the threaded (``prange``) driver; default (None) from N
+            (``N >= PARALLEL_MIN_VEHICLES``). Both give identical results.
 
     Raises:
-        ValueError: bad sizes, or a sensor rate that does not divide the control rate.
+        ValueError: bad sizes, a spec that is not a ``SENSOR_SPEC_DTYPE`` record, or a sensor
+            rate that does not divide the control rate.
     """
 
     def __init__(
-        self, config: SensorsConfig | None, num_vehicles: int, control_dt_s: float
+        self,
+        spec: np.void | None,
+        num_vehicles: int,
+        control_dt_s: float,
+        *,
+        parallel: bool | None = None,
     ) -> None:
         if int(num_vehicles) != num_vehicles or num_vehicles < 1:
             raise ValueError(f"num_vehicles must be an integer >= 1, got {num_vehicles}")
@@ -294,13 +327,13 @@ class SensorSuite:
             raise ValueError(f"control_dt_s must be in (0, 1] s, got {control_dt_s}")
         self.num_vehicles = n = int(num_vehicles)
         self.control_dt_s = float(control_dt_s)
-        self.config = _default_config() if config is None else config
+        self.spec = default_sensor_spec() if spec is None else as_sensor_spec(spec).copy()
         self.params = np.zeros(n, dtype=SENSOR_PARAMS_DTYPE)
-        pack_one(self.params[0], self.config, self.control_dt_s)  # validates the rates
+        discretize_spec(self.params[0], self.spec, self.control_dt_s)  # validates the rates
         self.params[1:] = self.params[0]
         self._default_record = self.params[:1].copy()
         self._noise_scale = np.ones(n)
-        self._configs = [self.config] * n
+        self._specs = [self.spec] * n
         self._seeds: list[int | None] = [None] * n
         self._ready = False  # every vehicle has been reset at least once
         self._dyn = np.zeros((n, ND))
@@ -308,7 +341,16 @@ class SensorSuite:
         self._clock = np.zeros((n, 2), dtype=np.int64)
         self._streams = np.zeros((n, NUM_STREAMS), dtype=np.uint64)
         self._lines = np.zeros((n, NUM_SENSORS, self._line_length(), 3))
-        self._kernel = measure_parallel if n >= PARALLEL_MIN_VEHICLES else measure_serial
+        threaded = n >= PARALLEL_MIN_VEHICLES if parallel is None else bool(parallel)
+        self._kernel = measure_parallel if threaded else measure_serial
+
+    def kernel_arrays(self) -> SensorArrays:
+        """The suite's own arrays, as its measurement kernel takes them (not copies).
+
+        For a caller that runs ``measure_vehicle`` itself (the env engine's one-call step);
+        fetch them again after a ``reset`` that may lengthen the delay lines.
+        """
+        return SensorArrays(self.params, self._dyn, self._clock, self._lines, self._streams)
 
     def _line_length(self) -> int:
         return int(self.params["delay_samples"].max()) + 1
@@ -316,7 +358,7 @@ class SensorSuite:
     def reset(
         self,
         seeds: Sequence[int] | np.ndarray,
-        configs: Sequence[SensorsConfig] | None = None,
+        specs: Sequence[np.void] | None = None,
         indices: Sequence[int] | None = None,
         noise_scale: Sequence[float] | np.ndarray | None = None,
     ) -> None:
@@ -324,8 +366,8 @@ class SensorSuite:
 
         Args:
             seeds: one non-negative integer per vehicle reset.
-            configs: optional per-vehicle configurations; None: the constructor's configuration.
-            indices: which vehicles to reset (default all, in order); ``seeds``, ``configs`` and
+            specs: optional per-vehicle ``SENSOR_SPEC_DTYPE`` records; None: the constructor's.
+            indices: which vehicles to reset (default all, in order); ``seeds``, ``specs`` and
                 ``noise_scale`` then have one entry per index. The others keep running
                 undisturbed.
             noise_scale: optional factor >= 0 per vehicle on every white-noise level (gyro,
@@ -336,8 +378,10 @@ class SensorSuite:
         k = rows.size
         if len(seeds) != k:
             raise ValueError(f"need {k} seeds, got {len(seeds)}")
-        if configs is not None and len(configs) != k:
-            raise ValueError(f"need {k} configs, got {len(configs)}")
+        if specs is not None:
+            if len(specs) != k:
+                raise ValueError(f"need {k} specs, got {len(specs)}")
+            specs = [as_sensor_spec(spec, f"specs[{j}]") for j, spec in enumerate(specs)]
         scale = 1.0
         if noise_scale is not None:
             scale = np.asarray(noise_scale, dtype=np.float64)
@@ -346,18 +390,18 @@ class SensorSuite:
                     f"noise_scale must be {k} finite factors >= 0, got {noise_scale!r}"
                 )
         streams = seed_streams(seeds, "sensors", NUM_STREAMS)
-        if configs is None and noise_scale is None:
+        if specs is None and noise_scale is None:
             # The constructor's record as raw bytes: a structured-array assignment copies field
             # by field (~9 us for one row here, a fifth of an env reset; this is ~1 us).
             raw = self.params.view(np.uint8).reshape(self.num_vehicles, -1)
             raw[rows] = self._default_record.view(np.uint8)
         else:
-            if configs is None:
+            if specs is None:
                 packed = np.repeat(self._default_record, k)
             else:  # validate all before changing anything
                 packed = np.zeros(k, dtype=SENSOR_PARAMS_DTYPE)
                 for j in range(k):
-                    pack_one(packed[j], configs[j], self.control_dt_s)
+                    discretize_spec(packed[j], specs[j], self.control_dt_s)
             if noise_scale is not None:
                 for name in WHITE_NOISE_FIELDS:
                     column = packed[name]
@@ -365,9 +409,9 @@ class SensorSuite:
             self.params[rows] = packed
         self._noise_scale[rows] = scale
         for j, i in enumerate(rows.tolist()):
-            self._configs[i] = self.config if configs is None else configs[j]
+            self._specs[i] = self.spec if specs is None else specs[j].copy()
             self._seeds[i] = int(seeds[j])
-        length = self._line_length() if configs is not None else 0  # defaults: the initial size
+        length = self._line_length() if specs is not None else 0  # defaults: the initial size
         if length > self._lines.shape[2]:  # grow; pad with the oldest sample (never read)
             extra = np.repeat(self._lines[:, :, -1:], length - self._lines.shape[2], axis=2)
             self._lines = np.ascontiguousarray(np.concatenate([self._lines, extra], axis=2))
@@ -466,9 +510,10 @@ class SensorSuite:
         return rec[:, :, 0:3], rec[:, :, 3:6]
 
     def describe(self, i: int) -> dict:
-        """Resolved parameters of vehicle ``i``: its seed, configuration and turn-on draws.
+        """Resolved parameters of vehicle ``i``: its seed, spec and turn-on draws.
 
-        Everything needed to replay its sensors (with the same seed and configuration); plain
+        Everything needed to replay its sensors (with the same seed and spec: ``"spec"`` is
+        ``sensing.params.spec_to_dict`` of it, ``spec_from_dict`` rebuilds the record); plain
         Python types, JSON-serialisable.
         """
         if not 0 <= i < self.num_vehicles:
@@ -477,7 +522,7 @@ class SensorSuite:
         info = {
             "seed": self._seeds[i],
             "control_dt_s": self.control_dt_s,
-            "config": self._configs[i].model_dump(mode="json"),
+            "spec": spec_to_dict(self._specs[i]),
             "noise_scale": float(self._noise_scale[i]),
             "sample_period_s": dict(zip(SENSOR_NAMES, p["sample_period_s"].tolist(), strict=True)),
         }

@@ -19,14 +19,20 @@ correlation times ``L / airspeed_min`` instead of freezing or blowing up (FIDELI
 Altitudes are heights above ground, ``-position_d - ground_altitude_m``.
 
 Randomness: one SplitMix64 stream per vehicle (``rng.seed_streams(seeds, "wind")``), so vehicle i's
-wind depends only on ``seeds[i]`` and its configuration, and a batch equals N single runs.
+wind depends only on ``seeds[i]`` and its packed wind, and a batch equals N single runs.
+
+Each vehicle's wind is a ``PackedWind`` (``wind.params``): a ``WIND_DTYPE`` record and its gust
+rows. ``still_air()`` is the default; the config layer packs a ``WindConfig`` into one
+(``pack_wind`` in ``config/packing.py``).
 
 Example:
-    >>> from tvc_gym.config.wind import parse_wind
-    >>> config = parse_wind({"steady": {"speed_m_s": 3.0, "direction_from_deg": 270.0},
-    ...                      "turbulence": {"model": "dryden", "intensity": "moderate"}})
+    >>> from tvc_gym.physics.wind.params import fill_turbulence, still_air
+    >>> wind = still_air()
+    >>> wind.record["steady_ned_m_s"] = (0.0, -3.0, 0.0)  # 3 m/s from the east
+    >>> fill_turbulence(wind.record, "dryden", "MIL-F-8785C", "moderate", None, None, None,
+    ...                 0.34, True, 3.0, (0.0, -1.0))
     >>> from tvc_gym.physics import state as sx
-    >>> field = WindField(config, num_vehicles=2, control_dt_s=0.01)
+    >>> field = WindField(wind, num_vehicles=2, control_dt_s=0.01)
     >>> field.reset(seeds=[1, 2])
     >>> state = np.zeros((2, sx.NX))
     >>> state[:, sx.Q0], state[:, sx.VEL_U], state[:, sx.POS_D] = 1.0, 15.0, -50.0
@@ -41,7 +47,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -61,16 +67,15 @@ from tvc_gym.physics.wind.params import (
     NDIAG,
     STREAM,
     WIND_DTYPE,
+    PackedWind,
+    check_packed,
     describe_record,
-    pack_wind,
+    still_air,
 )
 from tvc_gym.physics.wind.sampling import Turbulence, coarse_step_warning, generate_turbulence
 from tvc_gym.physics.wind.turbulence import MODEL_NONE, NS, NWORK, OUT, turbulence_step
 
-if TYPE_CHECKING:
-    from tvc_gym.config.wind import WindConfig
-
-__all__ = ["Turbulence", "WindField", "generate_turbulence"]
+__all__ = ["PackedWind", "Turbulence", "WindArrays", "WindField", "generate_turbulence"]
 
 
 # Columns of the per-vehicle float state (one row per vehicle: one kernel argument).
@@ -187,24 +192,61 @@ def advance_parallel(state, params, gusts, data, rng, dt, flags, out_wind, out_r
     return flags[:, 1].sum()
 
 
+class WindArrays(NamedTuple):
+    """The arrays and step ``WindField.advance``'s kernel takes (``WindField.kernel_arrays``).
+
+    The field's own arrays, not copies. A ``reset`` with more gusts than before reallocates
+    ``gusts`` and ``data``: fetch them again after one.
+
+    Attributes:
+        params: (N,) ``WIND_DTYPE`` per-vehicle records.
+        gusts: (N, G, GUST_COLUMNS) gust rows (``params["num_gusts"]`` used per vehicle).
+        data: (N, NDATA + G) per-vehicle float state (``D_*`` layout of ``wind_vehicle``).
+        rng: (N,) uint64 random streams.
+        dt: the control step [s].
+        flags: (N, 2) int64: pending stationary initialization, guard count of the step.
+    """
+
+    params: np.ndarray
+    gusts: np.ndarray
+    data: np.ndarray
+    rng: np.ndarray
+    dt: float
+    flags: np.ndarray
+
+
 class WindField:
     """Wind and gust rates of N vehicles, advanced once per control step.
 
     Args:
-        config: the default ``WindConfig`` of every vehicle (None: still air).
+        wind: the default ``PackedWind`` of every vehicle (None: ``still_air()``). Copied.
         num_vehicles: batch size N >= 1.
         control_dt_s: the step of ``advance`` [s] (the simulator's control step).
+        parallel: run the threaded (``prange``) driver; default (None) from N
+            (``N >= PARALLEL_MIN_VEHICLES``). Both give identical results.
 
     The field starts reset with seeds 0..N-1; call ``reset`` with the episode's seeds.
     """
 
-    def __init__(self, config: WindConfig | None, num_vehicles: int, control_dt_s: float) -> None:
+    def __init__(
+        self,
+        wind: PackedWind | None,
+        num_vehicles: int,
+        control_dt_s: float,
+        *,
+        parallel: bool | None = None,
+    ) -> None:
         if int(num_vehicles) != num_vehicles or num_vehicles < 1:
             raise ValueError(f"num_vehicles must be an integer >= 1, got {num_vehicles}")
         if not (math.isfinite(control_dt_s) and control_dt_s > 0.0):
             raise ValueError(f"control_dt_s must be > 0, got {control_dt_s}")
         n = int(num_vehicles)
-        self.config = config
+        if wind is None:
+            wind = still_air()
+        else:
+            record, gusts = check_packed(wind)
+            wind = PackedWind(record.copy(), gusts.copy())
+        self.wind = wind
         self.num_vehicles = n
         self.control_dt_s = float(control_dt_s)
         self._params = np.zeros(n, dtype=WIND_DTYPE)
@@ -214,8 +256,29 @@ class WindField:
         self._rng = np.zeros(n, dtype=np.uint64)
         self._seeds = [0] * n
         self._warned = False
-        self._kernel = advance_parallel if n >= PARALLEL_MIN_VEHICLES else advance_serial
+        threaded = n >= PARALLEL_MIN_VEHICLES if parallel is None else bool(parallel)
+        self._kernel = advance_parallel if threaded else advance_serial
         self.reset(range(n))
+
+    def kernel_arrays(self) -> WindArrays:
+        """The field's own arrays and step, as its kernel takes them (not copies).
+
+        For a caller that runs ``wind_vehicle`` itself (the env engine's one-call step); fetch
+        them again after a ``reset`` that may add gust slots.
+        """
+        return WindArrays(
+            self._params, self._gusts, self._data, self._rng, self.control_dt_s, self._flags
+        )
+
+    def warn_coarse_step(self) -> None:
+        """Warn, once per field, that the coarse-step guard of the turbulence filters acted.
+
+        ``advance`` calls it when its kernel reports guarded vehicles; a caller that runs the
+        kernel itself (the env engine) calls it on the same report.
+        """
+        if not self._warned:
+            self._warned = True
+            coarse_step_warning("WindField.advance", self.control_dt_s)
 
     @property
     def time_s(self) -> np.ndarray:
@@ -225,18 +288,18 @@ class WindField:
     def reset(
         self,
         seeds: Sequence[int],
-        configs: Sequence[WindConfig | None] | None = None,
+        winds: Sequence[PackedWind | None] | None = None,
         *,
         indices: Sequence[int] | None = None,
     ) -> None:
-        """Restart the wind of every vehicle (or of ``indices``) with new seeds and configurations.
+        """Restart the wind of every vehicle (or of ``indices``) with new seeds and winds.
 
         Args:
             seeds: one non-negative integer per vehicle reset.
-            configs: optional per-vehicle ``WindConfig`` (None entries: still air); default: the
-                field's ``config``. Vehicle i's wind depends only on ``seeds[i]`` and
-                ``configs[i]``.
-            indices: the vehicles to reset (default all, in order); ``seeds`` and ``configs``
+            winds: optional per-vehicle ``PackedWind`` (None entries: ``still_air()``); default:
+                the field's ``wind``. Vehicle i's wind depends only on ``seeds[i]`` and
+                ``winds[i]``; an object given for several vehicles is checked once.
+            indices: the vehicles to reset (default all, in order); ``seeds`` and ``winds``
                 then give one entry per index.
         """
         idx = np.arange(self.num_vehicles) if indices is None else np.asarray(indices, dtype=int)
@@ -245,15 +308,17 @@ class WindField:
         seeds = list(seeds)
         if len(seeds) != idx.size:
             raise ValueError(f"need {idx.size} seeds, got {len(seeds)}")
-        if configs is None:
-            configs = [self.config] * idx.size
-        configs = list(configs)
-        if len(configs) != idx.size:
-            raise ValueError(f"need {idx.size} configs, got {len(configs)}")
-        packed: dict[int, tuple[np.void, np.ndarray]] = {}
-        for config in configs:
-            if id(config) not in packed:
-                packed[id(config)] = pack_wind(config)
+        if winds is None:
+            winds = [self.wind] * idx.size
+        winds = list(winds)
+        if len(winds) != idx.size:
+            raise ValueError(f"need {idx.size} winds, got {len(winds)}")
+        packed: dict[int, PackedWind] = {}
+        for j, wind in enumerate(winds):
+            if id(wind) not in packed:
+                packed[id(wind)] = (
+                    still_air() if wind is None else check_packed(wind, f"winds[{j}]")
+                )
         width = max([self._gusts.shape[1]] + [gusts.shape[0] for _, gusts in packed.values()])
         if width > self._gusts.shape[1]:
             grown = np.zeros((self.num_vehicles, width, GUST_COLUMNS))
@@ -263,8 +328,8 @@ class WindField:
             data[:, : self._data.shape[1]] = self._data
             self._data = data
         self._rng[idx] = seed_streams(seeds, STREAM)
-        for i, seed, config in zip(idx, seeds, configs, strict=True):
-            record, gusts = packed[id(config)]
+        for i, seed, wind in zip(idx, seeds, winds, strict=True):
+            record, gusts = packed[id(wind)]
             self._params[i] = record
             self._gusts[i] = 0.0
             self._gusts[i, : gusts.shape[0]] = gusts
@@ -295,9 +360,8 @@ class WindField:
             state, self._params, self._gusts, self._data, self._rng, self.control_dt_s,
             self._flags, out_wind_ned_m_s, out_gust_rates_body_rad_s,
         )  # fmt: skip
-        if guarded and not self._warned:
-            self._warned = True
-            coarse_step_warning("WindField.advance", self.control_dt_s)
+        if guarded:
+            self.warn_coarse_step()
 
     def describe(self, i: int) -> dict[str, Any]:
         """Vehicle ``i``'s resolved wind parameters and current turbulence scales (plain types).

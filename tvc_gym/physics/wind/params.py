@@ -1,9 +1,11 @@
-"""Packed per-vehicle wind parameters for the kernels, and their packing from a configuration.
+"""Packed per-vehicle wind parameters for the kernels, built from plain values.
 
-One record of ``WIND_DTYPE`` per vehicle (SI units, radians, MIL-F-8785C-convention scale lengths)
-plus a (G, GUST_COLUMNS) array of its discrete gusts. Kernels read fields by subscript
-(``p["turb_model"]``). ``pack_wind`` reads a ``tvc_gym.config.wind.WindConfig`` by attribute (the
-physics package does not import the configuration layer); ``turbulence_record`` packs plain values
+One vehicle's wind is a ``PackedWind``: a ``WIND_DTYPE`` record (SI units, radians,
+MIL-F-8785C-convention scale lengths) and a (G, GUST_COLUMNS) array of its discrete gusts. Kernels
+read fields by subscript (``p["turb_model"]``). This package never imports the configuration
+layer: ``pack_wind`` in ``config/packing.py`` builds a ``PackedWind`` from a ``WindConfig`` with
+``fill_turbulence`` and the ``GUST_*`` columns; ``still_air()`` is the default (the packing of the
+default configuration, tested); ``turbulence_record`` packs turbulence alone
 (``generate_turbulence``).
 """
 
@@ -11,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -23,9 +25,6 @@ from tvc_gym.physics.wind.mil import (
     w20_from_intensity,
 )
 from tvc_gym.physics.wind.turbulence import MODELS
-
-if TYPE_CHECKING:
-    from tvc_gym.config.wind import WindConfig
 
 F8 = np.float64
 I8 = np.int64
@@ -88,7 +87,20 @@ def filter_lengths(spec: str, lengths: Sequence[float]) -> tuple[float, float, f
     return (lu, 2.0 * lv, 2.0 * lw) if spec == "MIL-HDBK-1797" else (lu, lv, lw)
 
 
-def _fill_turbulence(
+class PackedWind(NamedTuple):
+    """One vehicle's wind as the kernels read it.
+
+    Attributes:
+        record: a ``WIND_DTYPE`` scalar record (``record["num_gusts"]`` = G).
+        gusts: (G, GUST_COLUMNS) float64 gust rows (``GUST_*`` columns: start [s], amplitudes
+            [m/s] and lengths [m] per axis, frame ``GUST_FRAME_BODY`` / ``GUST_FRAME_NED``).
+    """
+
+    record: np.void
+    gusts: np.ndarray
+
+
+def fill_turbulence(
     rec: Any,
     model: str,
     spec: str,
@@ -101,6 +113,24 @@ def _fill_turbulence(
     airspeed_min_m_s: float,
     axis_ned: tuple[float, float],
 ) -> None:
+    """Write the turbulence fields of a ``WIND_DTYPE`` record from plain values.
+
+    Args:
+        rec: the record (written in place).
+        model: a key of ``turbulence.MODELS`` (``"none"``, ``"dryden"``, ...).
+        spec: ``"MIL-F-8785C"`` or ``"MIL-HDBK-1797"``.
+        intensity: ``"light"``, ``"moderate"``, ``"severe"`` or W20 [m/s].
+        severity_index: POE curve 1..7 above 1000 ft (None: from the intensity).
+        sigma_m_s: explicit (sigma_u, sigma_v, sigma_w) [m/s], or None (altitude rule).
+        scale_length_m: explicit (L_u, L_v, L_w) [m] in ``spec``'s convention, or None.
+        wingspan_m: b of the rotational gusts [m], > 0.
+        rates: rotational gusts on.
+        airspeed_min_m_s: frozen-field clock clamp [m/s], >= 0.
+        axis_ned: horizontal unit vector (north, east) of u_g.
+
+    Raises:
+        ValueError: an unknown model or spec, a wingspan <= 0 or a negative clamp.
+    """
     if model not in MODELS:
         raise ValueError(f"model must be one of {sorted(MODELS)}, got {model!r}")
     if spec not in SPECS:
@@ -139,56 +169,50 @@ def turbulence_record(
 ) -> np.ndarray:
     """A (1,) ``WIND_DTYPE`` array with only turbulence (u_g along north), from plain values."""
     rec = np.zeros(1, dtype=WIND_DTYPE)
-    _fill_turbulence(
+    fill_turbulence(
         rec[0], model, spec, intensity, severity_index, sigma_m_s, scale_length_m,
         float(wingspan_m), rates, float(airspeed_min_m_s), (1.0, 0.0),
     )  # fmt: skip
     return rec
 
 
-def _turbulence_axis(config: WindConfig) -> tuple[float, float]:
-    """u_g direction: the turbulence's own, else the steady wind's, else the shear's, else south."""
-    turbulence = config.turbulence
-    if turbulence.direction_from_rad is not None:
-        return toward_from_direction(turbulence.direction_from_rad)
-    north, east, _ = config.steady.velocity_ned_m_s
-    horizontal = math.hypot(north, east)
-    if horizontal > 0.0:
-        return north / horizontal, east / horizontal
-    if config.shear is not None:
-        return toward_from_direction(config.shear.direction_from_rad)
-    return toward_from_direction(0.0)
+def still_air() -> PackedWind:
+    """The default wind: no steady wind, shear, gusts or turbulence (fresh arrays).
 
-
-def pack_wind(config: WindConfig | None) -> tuple[np.void, np.ndarray]:
-    """One vehicle's record and its (G, GUST_COLUMNS) gust rows from a ``WindConfig`` (None: calm).
-
-    Returns:
-        (record, gusts): a ``WIND_DTYPE`` scalar record and a float64 array (G >= 0 rows).
+    The turbulence fields hold the documented defaults (model ``"none"``, MIL-F-8785C, light,
+    ``DEFAULT_WINGSPAN_M``, ``DEFAULT_AIRSPEED_MIN_M_S``, u_g toward the south as for a wind
+    from the north), so the record equals the config layer's packing of its default
+    ``WindConfig()`` (tested).
     """
     rec = np.zeros(1, dtype=WIND_DTYPE)[0]
-    if config is None:
-        return rec, np.zeros((0, GUST_COLUMNS))
-    rec["ground_altitude_m"] = config.ground_altitude_m
-    rec["steady_ned_m_s"] = config.steady.velocity_ned_m_s
-    if config.shear is not None:
-        rec["shear_w20_m_s"] = config.shear.w20_m_s
-        rec["shear_z0_ft"] = SHEAR_Z0_FT[config.shear.flight_phase]
-        rec["shear_toward_ned"] = toward_from_direction(config.shear.direction_from_rad)
-    turbulence = config.turbulence
-    _fill_turbulence(
-        rec, turbulence.model, turbulence.spec, turbulence.intensity, turbulence.severity_index,
-        turbulence.sigma_m_s, turbulence.scale_length_m, turbulence.wingspan_m,
-        turbulence.rates, turbulence.airspeed_min_m_s, _turbulence_axis(config),
+    fill_turbulence(
+        rec, "none", SPECS[0], "light", None, None, None, DEFAULT_WINGSPAN_M, True,
+        DEFAULT_AIRSPEED_MIN_M_S, toward_from_direction(0.0),
     )  # fmt: skip
-    gusts = np.zeros((len(config.gusts), GUST_COLUMNS))
-    for row, gust in zip(gusts, config.gusts, strict=True):
-        row[GUST_START] = gust.start_s
-        row[GUST_AMPLITUDE : GUST_AMPLITUDE + 3] = gust.amplitude_m_s
-        row[GUST_LENGTH : GUST_LENGTH + 3] = gust.length_m
-        row[GUST_FRAME] = GUST_FRAME_NED if gust.frame == "ned" else GUST_FRAME_BODY
-    rec["num_gusts"] = len(config.gusts)
-    return rec, gusts
+    return PackedWind(rec, np.zeros((0, GUST_COLUMNS)))
+
+
+def check_packed(wind: Any, name: str = "wind") -> PackedWind:
+    """``wind`` if it is a ``PackedWind`` the kernels can read, else a ``ValueError`` naming it."""
+    if not isinstance(wind, PackedWind):
+        raise ValueError(
+            f"{name} must be a PackedWind (still_air(), or the config layer's pack_wind), "
+            f"got {type(wind).__name__}"
+        )
+    record, gusts = wind
+    if not (isinstance(record, np.void) and record.dtype == WIND_DTYPE):
+        raise ValueError(f"{name}.record must be a WIND_DTYPE record, got {record!r:.80}")
+    num = int(record["num_gusts"])
+    if not (
+        isinstance(gusts, np.ndarray)
+        and gusts.dtype == np.float64
+        and gusts.shape == (num, GUST_COLUMNS)
+    ):
+        raise ValueError(
+            f"{name}.gusts must be a ({num}, {GUST_COLUMNS}) float64 array (num_gusts rows), "
+            f"got {getattr(gusts, 'shape', type(gusts).__name__)}"
+        )
+    return wind
 
 
 def describe_record(
