@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from tvc_gym.config.packing import pack_sensors
 from tvc_gym.config.randomization import INTENSITIES, TURBULENCE_MODELS, RandomizationConfig
 from tvc_gym.envs.engine import _uniform_rows
 from tvc_gym.envs.sampling import ParameterSampler
@@ -97,7 +98,9 @@ def test_paper_inertia_spread(trained):
 def test_servo_dynamics_follow_the_parameters(trained):
     engine = trained.engine
     params = engine.sim.params
-    assert np.array_equal(engine.sim._coeffs, servo_discretization(params, engine.sim.dt_s))
+    assert np.array_equal(
+        engine.sim.kernel_arrays().coeffs, servo_discretization(params, engine.sim.dt_s)
+    )
     # Both servo forms keep the mean delay 2 zeta / wn = tau.
     tau = params["servo_time_constant_s"]
     ratio = 2.0 * params["servo_damping_ratio"] / params["servo_natural_frequency_rad_s"]
@@ -110,7 +113,7 @@ def test_servo_dynamics_follow_the_parameters(trained):
 def test_sensor_noise_and_wind_are_randomized_per_vehicle(trained):
     engine = trained.engine
     suite = engine.source.suite
-    reference = SensorSuite(engine.config.sensors, 1, engine.control_dt_s)
+    reference = SensorSuite(pack_sensors(engine.config.sensors), 1, engine.control_dt_s)
     reference.reset([0])
     nominal, p0 = reference.describe(0), reference.params[0]
     for i in (0, 1, 2):
@@ -121,7 +124,7 @@ def test_sensor_noise_and_wind_are_randomized_per_vehicle(trained):
             assert described[key] == pytest.approx(nominal[key] * scale, rel=1e-12)
         p, p0 = (
             suite.params[i],
-            SensorSuite(engine.config.sensors, 1, engine.control_dt_s).params[0],
+            SensorSuite(pack_sensors(engine.config.sensors), 1, engine.control_dt_s).params[0],
         )
         for key in ("mag_white_std_ut", "baro_white_std_pa", "pitot_white_std_pa"):
             assert p[key] == pytest.approx(p0[key] * scale, rel=1e-12)

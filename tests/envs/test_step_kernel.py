@@ -96,9 +96,9 @@ def test_reset_observation_is_the_first_measurement():
     e.reset_rows(e.rows)
     error = e._measured[:, lay.M_OMEGA : lay.M_OMEGA + 3] - e.sim.state[:, sx.OMEGA_BODY]
     assert np.all(error != 0.0) and np.all(np.abs(error) < 0.01)
-    clocks = e.source.suite._clock.copy()
+    clocks = e.source.suite.kernel_arrays().clock.copy()
     e.reset_rows(np.array([1]))
-    assert np.array_equal(e.source.suite._clock[[0, 2]], clocks[[0, 2]])
+    assert np.array_equal(e.source.suite.kernel_arrays().clock[[0, 2]], clocks[[0, 2]])
 
     config = load_env_config("attitude_tracking", {})
     e = Engine(config, 2)

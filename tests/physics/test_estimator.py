@@ -13,6 +13,7 @@ import pytest
 from ahrs.filters import EKF
 from scipy.spatial.transform import Rotation
 
+from tvc_gym.config.packing import pack_estimator, pack_sensors
 from tvc_gym.config.sensors import (
     AccelConfig,
     ConfigError,
@@ -68,9 +69,9 @@ def run(attitude, force_of, duration_s, seeds, sensors=None, estimator=None, q_i
     omega = rates_from_attitude(attitude, t)
     force = force_of(rot)
     n = len(seeds)
-    suite = SensorSuite(sensors, n, DT)
+    suite = SensorSuite(pack_sensors(sensors), n, DT)
     suite.reset(seeds)
-    est = AttitudeEstimator(estimator, n)
+    est = AttitudeEstimator(pack_estimator(estimator), n)
     est.reset(None if q_init is None else np.broadcast_to(q_init, (n, 4)))
     x = np.zeros((n, sx.NX))
     x[:, sx.POS_D] = -100.0
@@ -132,9 +133,9 @@ def test_first_sample_initialisation_is_exact_with_ideal_sensors():
                                  Rotation.from_euler("ZYX", [30.0, -90.0, 10.0], degrees=True),
                                  Rotation.from_euler("X", [180.0], degrees=True)])  # fmt: skip
     n = len(rots)
-    suite = SensorSuite(sensors, n, DT)
+    suite = SensorSuite(pack_sensors(sensors), n, DT)
     suite.reset(list(range(n)))
-    est = AttitudeEstimator(EstimatorConfig(mag_declination_deg=12.0), n)
+    est = AttitudeEstimator(pack_estimator(EstimatorConfig(mag_declination_deg=12.0)), n)
     est.reset()
     x = np.zeros((n, sx.NX))
     x[:, sx.Q_BODY_TO_NED] = rots.as_quat(scalar_first=True)
@@ -224,7 +225,7 @@ def test_gyro_bias_is_estimated_at_rest():
     true bias is exactly the turn-on draw."""
     sensors = SensorsConfig(imu=ImuConfig(gyro=GyroConfig(bias_instability_deg_h=0.0)))
     seeds = [1, 2, 3, 4]
-    suite = SensorSuite(sensors, len(seeds), DT)
+    suite = SensorSuite(pack_sensors(sensors), len(seeds), DT)
     suite.reset(seeds)
     est = AttitudeEstimator(None, len(seeds))
     est.reset()
@@ -252,7 +253,7 @@ def test_agrees_with_the_ahrs_package_at_rest():
                                        [75, -89, 0], [10, 5, 5], [-60, 45, -120], [200, 0, 90]],
                                degrees=True)  # fmt: skip
     n = len(rots)
-    suite = SensorSuite(sensors, n, DT)
+    suite = SensorSuite(pack_sensors(sensors), n, DT)
     suite.reset(list(range(n)))
     est = AttitudeEstimator(None, n)
     est.reset()
@@ -300,9 +301,13 @@ def test_magnetometer_alone_observes_what_the_field_direction_can(mode):
     errors = Rotation.from_rotvec(math.radians(3.0) * axes)  # NED-frame errors
     n = len(axes)
     gyro = GyroConfig(turn_on_bias_std_deg_s=0.0, bias_instability_deg_h=0.0)
-    suite = SensorSuite(SensorsConfig(imu=ImuConfig(gyro=gyro)), n, DT)  # no bias to drift on
+    suite = SensorSuite(
+        pack_sensors(SensorsConfig(imu=ImuConfig(gyro=gyro))), n, DT
+    )  # no bias to drift on
     suite.reset(list(range(n)))
-    est = AttitudeEstimator(EstimatorConfig(mag_update=mode, initial_attitude_std_deg=10.0), n)
+    est = AttitudeEstimator(
+        pack_estimator(EstimatorConfig(mag_update=mode, initial_attitude_std_deg=10.0)), n
+    )
     est.reset(errors.as_quat(scalar_first=True))
     x = np.zeros((n, sx.NX))
     x[:, sx.Q0] = 1.0

@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
+from tvc_gym.config.packing import pack_estimator, pack_sensors
 from tvc_gym.config.sensors import SensorsConfig
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.atmosphere import G0
@@ -80,13 +81,13 @@ def fly_ahrs(flights, rest_s: float, align_bias: bool = False):
     """
     rows = np.repeat(np.arange(FLIGHTS), SEEDS_PER_FLIGHT)
     m, dt = rows.size, flights["dt"]
-    suite = SensorSuite(SensorsConfig(), m, dt)
+    suite = SensorSuite(pack_sensors(SensorsConfig()), m, dt)
     suite.reset(list(range(m)))
     config = flights["estimator"]
     if not align_bias:
         data = {**config.model_dump(), "initial_gyro_bias_std_deg_s": 0.2}
         config = type(config).model_validate(data)  # validated: derived fields follow
-    ahrs = AttitudeEstimator(config, m)
+    ahrs = AttitudeEstimator(pack_estimator(config), m)
     x = np.ascontiguousarray(flights["initial"][rows])
     bias = suite.gyro_bias_rad_s() if align_bias else None
     ahrs.reset(x[:, sx.Q_BODY_TO_NED], gyro_bias_rad_s=bias)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from tvc_gym.config.packing import pack_sensors
 from tvc_gym.config.sensors import (
     AccelConfig,
     BarometerConfig,
@@ -59,7 +60,7 @@ def measure(suite, x, force=None, alpha=None, wind=None, time_s=0.0):
 
 
 def ideal_suite(n=1, config=IDEAL, dt=DT):
-    suite = SensorSuite(config, n, dt)
+    suite = SensorSuite(pack_sensors(config), n, dt)
     suite.reset(list(range(n)))
     return suite
 
@@ -293,7 +294,7 @@ def test_white_noise_levels_match_densities():
     config = SensorsConfig(imu=ImuConfig(gyro=gyro, accel=accel),
                            barometer=BarometerConfig(bias_random_walk_pa_rts=0.0,
                                                      time_constant_s=0.0))  # fmt: skip
-    suite = SensorSuite(config, 1, DT)
+    suite = SensorSuite(pack_sensors(config), 1, DT)
     suite.reset([5])
     x = make_state(1, u=30.0)
     rows = [measure(suite, x) for _ in range(20_000)]
@@ -315,7 +316,7 @@ def test_turn_on_errors_have_the_configured_spread():
     suite = SensorSuite(None, n, DT)
     suite.reset(list(range(n)))
     info = [suite.describe(i) for i in range(n)]
-    gyro, accel = suite.config.imu.gyro, suite.config.imu.accel
+    gyro, accel = SensorsConfig().imu.gyro, SensorsConfig().imu.accel  # the default spec's
     bias = np.array([d["gyro_turn_on_bias_rad_s"] for d in info])
     assert bias.std() == pytest.approx(gyro.turn_on_bias_std_rad_s, rel=0.05)
     assert abs(bias.mean()) < 5 * gyro.turn_on_bias_std_rad_s / math.sqrt(bias.size)

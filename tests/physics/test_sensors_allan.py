@@ -12,6 +12,7 @@ import allantools
 import numpy as np
 import pytest
 
+from tvc_gym.config.packing import pack_sensors
 from tvc_gym.config.sensors import GyroConfig, ImuConfig, SensorsConfig
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.sensing.params import (
@@ -35,7 +36,7 @@ def overlapping_avar(rate: np.ndarray, dt: float, m: int) -> float:
 def static_gyro_record(config: SensorsConfig, seeds, steps: int) -> np.ndarray:
     """(steps, N * 3) gyro record at rest through ``SensorSuite.record_imu`` (the real path)."""
     n = len(seeds)
-    suite = SensorSuite(config, n, DT)
+    suite = SensorSuite(pack_sensors(config), n, DT)
     suite.reset(seeds)
     x = np.zeros((n, sx.NX))
     x[:, sx.Q0] = 1.0

@@ -20,6 +20,7 @@ from tests.physics.test_sensors import (
     measure,
     random_quaternions,
 )
+from tvc_gym.config.packing import pack_sensors
 from tvc_gym.config.sensors import (
     AccelConfig,
     BarometerConfig,
@@ -31,6 +32,7 @@ from tvc_gym.config.sensors import (
     parse_sensors,
 )
 from tvc_gym.physics.atmosphere import G0
+from tvc_gym.physics.sensing.params import spec_from_dict
 from tvc_gym.physics.sensing.suite import PARALLEL_MIN_VEHICLES, SensorSuite
 
 # --- timing: hold, latency ------------------------------------------------------------------
@@ -55,7 +57,7 @@ def test_zero_order_hold_and_latency():
 def test_incompatible_rate_is_an_error(rate):
     config = SensorsConfig(barometer=BarometerConfig(rate_hz=rate))
     with pytest.raises(ValueError, match=r"barometer\.rate_hz: not compatible with the control"):
-        SensorSuite(config, 1, DT)
+        SensorSuite(pack_sensors(config), 1, DT)
 
 
 # --- determinism and batching --------------------------------------------------------------
@@ -65,7 +67,7 @@ def varied_run(seeds, configs, steps=30, ids=None):
     """Readings of a batch over time-varying states (vehicle ``ids[i]``'s own inputs)."""
     n = len(seeds)
     suite = SensorSuite(None, n, DT)
-    suite.reset(seeds, configs)
+    suite.reset(seeds, [pack_sensors(c) for c in configs])
     k = (np.arange(n) if ids is None else np.asarray(ids))[:, None]
     rows = []
     for step in range(steps):
@@ -114,8 +116,8 @@ def test_partial_reset_leaves_the_others_running():
         measure(suite, x)
         measure(reference, x)
     slow = SensorsConfig(imu=ImuConfig(accel=AccelConfig(latency_samples=4)))
-    suite.reset([42], configs=[slow], indices=[1])  # grows the delay lines
-    fresh = SensorSuite(slow, 1, DT)
+    suite.reset([42], specs=[pack_sensors(slow)], indices=[1])  # grows the delay lines
+    fresh = SensorSuite(pack_sensors(slow), 1, DT)
     fresh.reset([42])
     for _ in range(8):
         a, b, c = measure(suite, x), measure(reference, x), measure(fresh, x[:1])
@@ -126,12 +128,12 @@ def test_partial_reset_leaves_the_others_running():
 
 
 def test_default_reset_restores_the_record_after_other_configurations():
-    """A reset without configs or noise scale gives the constructor's record (byte for byte) and
+    """A reset without specs or noise scale gives the constructor's record (byte for byte) and
     the same samples as a fresh suite, after the row ran a scaled and a different config."""
     suite = SensorSuite(None, 2, DT)
     default = suite.params.copy()
     slow = SensorsConfig(imu=ImuConfig(accel=AccelConfig(latency_samples=4)))
-    suite.reset([5, 6], configs=[slow, slow], noise_scale=[3.0, 0.5])
+    suite.reset([5, 6], specs=[pack_sensors(slow)] * 2, noise_scale=[3.0, 0.5])
     assert not np.array_equal(suite.params.view(np.uint8), default.view(np.uint8))
     suite.reset([7], indices=[1])
     assert suite.params[1].tobytes() == default[1].tobytes()
@@ -151,7 +153,7 @@ def test_describe_is_json_and_replays():
     info = suite.describe(1)
     json.dumps(info)
     assert info["seed"] == 22 and info["sample_period_s"]["gyro"] == DT
-    replay = SensorSuite(SensorsConfig.model_validate(info["config"]), 1, DT)
+    replay = SensorSuite(spec_from_dict(info["spec"]), 1, DT)
     replay.reset([info["seed"]])
     x = make_state(2, NOSE_UP)
     np.testing.assert_array_equal(
@@ -197,7 +199,8 @@ from tvc_gym.physics import state as sx
 from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.physics.sensing.estimator import AttitudeEstimator
 from tvc_gym.config.sensors import SensorsConfig, BarometerConfig
-suite = SensorSuite(SensorsConfig(barometer=BarometerConfig(rate_hz=50.0)), 2, 0.01)
+from tvc_gym.config.packing import pack_sensors
+suite = SensorSuite(pack_sensors(SensorsConfig(barometer=BarometerConfig(rate_hz=50.0))), 2, 0.01)
 suite.reset([1, 2])
 est = AttitudeEstimator(None, 2)
 est.reset()

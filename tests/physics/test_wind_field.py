@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from tvc_gym.config.packing import pack_wind
 from tvc_gym.config.wind import parse_wind
 from tvc_gym.physics import model
 from tvc_gym.physics import state as sx
@@ -43,10 +44,10 @@ def test_still_air_and_steady_wind_directions():
     assert not wind.any() and not rates.any()
     # "From" the east (90 deg) blows toward -E; the NED form is taken as it is.
     east = parse_wind({"steady": {"speed_m_s": 5.0, "direction_from_deg": 90.0, "down_m_s": -1.0}})
-    wind, _ = run(WindField(east, 1, DT), make_state(), 2)
+    wind, _ = run(WindField(pack_wind(east), 1, DT), make_state(), 2)
     np.testing.assert_allclose(wind[:, 0], [[0.0, -5.0, -1.0]] * 2, atol=1e-12)
     ned = parse_wind({"steady": {"ned_m_s": [1.0, 2.0, 3.0]}})
-    wind, _ = run(WindField(ned, 1, DT), make_state(), 1)
+    wind, _ = run(WindField(pack_wind(ned), 1, DT), make_state(), 1)
     np.testing.assert_array_equal(wind[0, 0], [1.0, 2.0, 3.0])
 
 
@@ -56,7 +57,7 @@ def test_log_shear_at_the_height_above_ground():
                                                "flight_phase": "C"}}
     )  # fmt: skip
     heights = np.array([1.0, 10.0, 30.48, 250.0])
-    field = WindField(config, 4, DT)
+    field = WindField(pack_wind(config), 4, DT)
     wind, _ = run(field, make_state(4, altitude=100.0 + heights), 1)
     expected = wind_shear_speed(heights, 10.0, "C")
     np.testing.assert_allclose(wind[0, :, 0], -expected, rtol=1e-12)  # from the north: toward -N
@@ -69,7 +70,7 @@ def test_one_minus_cosine_gust_is_distance_based_in_body_axes():
     at t_k the gust is 1-cos(x) with x = 12 (t_k - 0.305) (FIDELITY 2.7 profile)."""
     gust = {"start_s": 0.305, "amplitude_m_s": [2.0, 0.0, -1.0], "length_m": [30.0, 10.0, 15.0]}
     config = parse_wind({"gusts": [gust, {**gust, "frame": "ned", "start_s": 1.0}]})
-    field = WindField(config, 1, DT)
+    field = WindField(pack_wind(config), 1, DT)
     euler = (0.0, 0.0, math.pi / 2)
     wind, _ = run(field, make_state(velocity_body=(12.0, 0.0, 0.0), euler=euler), 400)
     t = np.arange(400) * DT
@@ -91,7 +92,7 @@ def test_turbulence_in_the_field_is_generate_turbulence_rotated_to_ned():
         {"turbulence": {"model": "von_karman", "intensity": "severe", "wingspan_m": 2.0,
                         "direction_from_deg": 300.0}}
     )  # fmt: skip
-    field = WindField(config, 1, DT)
+    field = WindField(pack_wind(config), 1, DT)
     field.reset([42])
     wind, rates = run(field, make_state(altitude=60.0, velocity_body=(0.0, 18.0, 0.0)), 500)
     ref = generate_turbulence("von_karman", 60.0, 18.0, 5.0, DT, "severe", 42, wingspan_m=2.0)
@@ -106,7 +107,7 @@ def test_turbulence_in_the_field_is_generate_turbulence_rotated_to_ned():
 def test_frozen_field_clock_uses_the_airspeed_relative_to_the_mean_wind():
     config = parse_wind({"steady": {"ned_m_s": [6.0, 0.0, 0.0]},
                          "turbulence": {"model": "dryden", "airspeed_min_m_s": 2.5}})  # fmt: skip
-    field = WindField(config, 2, DT)
+    field = WindField(pack_wind(config), 2, DT)
     states = make_state(2, velocity_body=np.array([[6.0, 0, 0], [6.0, 8.0, 0]]))
     run(field, states, 1)
     assert field.describe(0)["current"]["airspeed_m_s"] == 2.5  # drifting with the wind: clamped
@@ -148,10 +149,10 @@ def test_batch_equals_single_runs_bit_for_bit(n):
     euler = np.column_stack([0.1 * k, 0.2 + 0 * k, 0.05 * k])
     states = make_state(n, altitude=5.0 + 40 * k, velocity_body=velocity, euler=euler)
     batch = WindField(None, n, DT)
-    batch.reset(seeds, configs)
+    batch.reset(seeds, [pack_wind(c) for c in configs])
     wind, rates = run(batch, states, 60)
     for i in (0, 1, 2, 3, n - 1):
-        single = WindField(configs[i], 1, DT)
+        single = WindField(pack_wind(configs[i]), 1, DT)
         single.reset([seeds[i]])
         w1, r1 = run(single, states[i : i + 1], 60)
         np.testing.assert_array_equal(wind[:, i], w1[:, 0])
@@ -162,15 +163,15 @@ def test_batch_equals_single_runs_bit_for_bit(n):
 def test_reset_of_some_vehicles_leaves_the_others_running():
     config = parse_wind({"turbulence": {"model": "dryden", "intensity": "moderate"}})
     states = make_state(3)
-    a = WindField(config, 3, DT)
-    b = WindField(config, 3, DT)
+    a = WindField(pack_wind(config), 3, DT)
+    b = WindField(pack_wind(config), 3, DT)
     run(a, states, 20)
     run(b, states, 20)
     b.reset([77], indices=[1])
     wa, _ = run(a, states, 10)
     wb, _ = run(b, states, 10)
     np.testing.assert_array_equal(wa[:, [0, 2]], wb[:, [0, 2]])
-    fresh = WindField(config, 1, DT)
+    fresh = WindField(pack_wind(config), 1, DT)
     fresh.reset([77])
     wf, _ = run(fresh, states[:1], 10)
     np.testing.assert_array_equal(wb[:, 1], wf[:, 0])
@@ -184,7 +185,7 @@ def test_describe_is_plain_and_reports_the_resolved_values():
          "gusts": [{"amplitude_m_s": [1, 2, 3], "length_m": [4, 5, 6]}],
          "turbulence": {"model": "dryden", "spec": "MIL-HDBK-1797", "intensity": "moderate"}}
     )  # fmt: skip
-    field = WindField(config, 1, DT)
+    field = WindField(pack_wind(config), 1, DT)
     field.reset([9])
     assert field.describe(0)["current"] is None
     run(field, make_state(altitude=30.48), 1)
@@ -245,7 +246,7 @@ def test_gust_rate_acts_as_the_opposite_body_rate(vehicle):
 
 
 def simulator_pair(vehicle, n, config, seeds):
-    field = WindField(config, n, 0.01)
+    field = WindField(pack_wind(config), n, 0.01)
     field.reset(seeds)
     sim = Simulator(vehicle, n, wind=field)
     k = np.arange(n)

@@ -217,9 +217,9 @@ def test_blueprint_panels_follow_the_data(rollouts):
 def test_agent_prefix_sanitizes_names():
     assert agent_prefix("ppo seed/3") == "agents/ppo_seed_3"
     with pytest.raises(ValueError, match="collide"):
-        from tvc_gym.viz.rerun import _log_all
+        from tvc_gym.viz.rerun import log_all
 
-        _log_all({"a b": None, "a/b": None}, None)
+        log_all({"a b": None, "a/b": None}, None)
 
 
 def test_live_stream_continues_timelines(vehicle, tmp_path):

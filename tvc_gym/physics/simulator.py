@@ -317,9 +317,9 @@ class Simulator:
             every ``dt_s``, 2.8x slower and ~15x more accurate: see ``model`` for the figures).
             The rigid step ``rigid_substeps * dt_s`` may not exceed 0.05 s.
         wind: optional ``tvc_gym.physics.wind.field.WindField`` for the same N and control
-            step. Each ``step`` first has it fill ``wind_ned_m_s`` and ``gust_rates_body_rad_s`` at the
-            current state; without it those arrays keep whatever the caller puts there (zeros:
-            still air).
+            step. Each ``step`` first has it fill ``wind_ned_m_s`` and
+            ``gust_rates_body_rad_s`` at the current state; without it those arrays keep
+            whatever the caller puts there (zeros: still air).
         parallel: run the threaded (``prange``) driver; default (None) from N
             (``N >= _jit.PARALLEL_MIN_VEHICLES``). Both drivers give identical results; the
             choice is for measurements (``benchmarks/bench_wind.py``).

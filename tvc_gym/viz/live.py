@@ -17,7 +17,7 @@ from typing import Any
 import rerun as rr
 
 from tvc_gym.viz.blueprint import default_blueprint
-from tvc_gym.viz.rerun import _new_recording, agent_prefix, log_rollout
+from tvc_gym.viz.rerun import agent_prefix, log_rollout, new_recording
 from tvc_gym.viz.rollout import RolloutRecorder
 
 
@@ -48,7 +48,7 @@ class LiveRerun:
     ) -> None:
         self.prefix = agent_prefix(name)
         if recording is None:
-            recording = _new_recording(application_id, None)
+            recording = new_recording(application_id, None)
             bp = default_blueprint([self.prefix], panels=None)
             if url is not None:
                 recording.connect_grpc(url, default_blueprint=bp)

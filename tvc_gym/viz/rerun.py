@@ -238,12 +238,17 @@ def _log_pose(
         rr.send_columns(f"{prefix}/reference_{i}", times, ghost, recording=recording)
 
 
-def _new_recording(application_id: str, recording_id: str | None) -> rr.RecordingStream:
+def new_recording(application_id: str, recording_id: str | None) -> rr.RecordingStream:
     """A fresh recording stream (distinct recordings need distinct ids within a process)."""
     return rr.RecordingStream(application_id, recording_id=recording_id or uuid.uuid4())
 
 
-def _log_all(rollouts: Mapping[str, Rollout], recording, **kwargs: Any) -> list[str]:
+def log_all(rollouts: Mapping[str, Rollout], recording, **kwargs: Any) -> list[str]:
+    """Log every rollout into ``recording`` under its agent prefix; returns the prefixes.
+
+    Raises:
+        ValueError: two names that sanitize to the same prefix (``agent_prefix``).
+    """
     from tvc_gym.viz.blueprint import PALETTE
 
     prefixes = [agent_prefix(name) for name in rollouts]
@@ -313,9 +318,9 @@ def save_rollouts(
     """
     path = Path(path_rrd)
     path.parent.mkdir(parents=True, exist_ok=True)
-    recording = _new_recording(application_id, recording_id)
+    recording = new_recording(application_id, recording_id)
     recording.save(path, default_blueprint=blueprint_for(rollouts) if blueprint else None)
-    _log_all(rollouts, recording, **kwargs)
+    log_all(rollouts, recording, **kwargs)
     recording.flush()
     recording.disconnect()
     return path
@@ -343,12 +348,12 @@ def stream_rollouts(
     Returns:
         The recording stream (keep it alive until the data is sent; ``flush()``).
     """
-    recording = _new_recording(application_id, None)
+    recording = new_recording(application_id, None)
     bp = blueprint_for(rollouts) if blueprint else None
     if url is not None:
         recording.connect_grpc(url, default_blueprint=bp)
     elif spawn:
         recording.spawn(default_blueprint=bp)
-    _log_all(rollouts, recording, **kwargs)
+    log_all(rollouts, recording, **kwargs)
     recording.flush()
     return recording

@@ -272,7 +272,7 @@ def spec_from_dict(values) -> np.void:
 
 
 def _hold_steps(rate_hz: float, control_dt_s: float, name: str) -> int:
-    """Control steps per sample (1 for rate 0: every step); the rate must divide the control rate."""
+    """Control steps per sample (rate 0: every step, 1); the rate must divide the control rate."""
     if rate_hz == 0.0:
         return 1
     ratio = 1.0 / (rate_hz * control_dt_s)

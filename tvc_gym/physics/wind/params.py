@@ -18,7 +18,6 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from tvc_gym.physics.wind.mil import (
-    SHEAR_Z0_FT,
     SPECS,
     severity_from_intensity,
     spec_lengths,
