@@ -13,8 +13,9 @@ interpreter), so build each checkout's numba cache once beforehand (any env step
 the first round waits for the compilation. Measured:
 
 - ``vector``: ``gym.make_vec`` with ``--num-envs`` vehicles, 50 steps of pre-sampled random
-  actions after a reset (``bench_envs._vector``); time per env-step;
-- ``single``: ``gym.make``, 2000 random-action steps, resets included (``bench_envs._single``).
+  actions after a reset (``bench_envs.vector_env_rate``); time per env-step;
+- ``single``: ``gym.make``, 2000 random-action steps, resets included
+  (``bench_envs.single_env_rate``).
 
 ``--threads 1`` runs the vector env's threaded loop on one thread: the per-vehicle cost.
 
@@ -43,10 +44,10 @@ def _worker(what: str, source: str, num_envs: int) -> None:
     overrides = {"observation": {"source": source}}
     if what == "vector":
         env = gym.make_vec(bench_envs.ID, num_envs=num_envs, overrides=overrides)
-        run = lambda: bench_envs._vector(env, 50)  # noqa: E731
+        run = lambda: bench_envs.vector_env_rate(env, 50)  # noqa: E731
     else:
         env = gym.make(bench_envs.ID, overrides=overrides)
-        run = lambda: bench_envs._single(env, 2000)[0]  # noqa: E731 (steps/s incl. resets)
+        run = lambda: bench_envs.single_env_rate(env, 2000)[0]  # noqa: E731 (steps/s incl. resets)
     run()
     print("ready", flush=True)
     for _ in sys.stdin:

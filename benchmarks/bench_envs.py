@@ -30,7 +30,7 @@ import tvc_gym  # noqa: F401 (registers the ids)
 ID = "TvcGym/AttitudeTracking-v0"
 
 
-def _single(env, steps: int, seed: int = 0) -> tuple[float, float]:
+def single_env_rate(env, steps: int, seed: int = 0) -> tuple[float, float]:
     """(steps/s including resets, steps/s step only) over pre-sampled random actions.
 
     One loop; only the (rare) reset calls are clocked, so "step only" is the same run with the
@@ -53,7 +53,7 @@ def _single(env, steps: int, seed: int = 0) -> tuple[float, float]:
     return steps / total, steps / (total - resets)
 
 
-def _vector(envs, steps: int, seed: int = 0) -> float:
+def vector_env_rate(envs, steps: int, seed: int = 0) -> float:
     """Env-steps/s of a vector env (autoreset included)."""
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1.0, 1.0, (steps, *envs.action_space.shape)).astype(np.float32)
@@ -87,12 +87,12 @@ def report(runs: int = 3, quick: bool = False) -> None:
     print(f"tvc-gym env throughput (median of {runs} runs; shared machine: noisy)")
     print(f"single env via gym.make, {single_steps} random actions:")
     pendulum = gym.make("Pendulum-v1")
-    with_resets, step_only = _median(lambda: _single(pendulum, single_steps), runs)
+    with_resets, step_only = _median(lambda: single_env_rate(pendulum, single_steps), runs)
     print(f"  {'Pendulum-v1':<34} {with_resets:>10,.0f} steps/s incl. resets"
           f" {step_only:>10,.0f} step only")  # fmt: skip
     for source in ("estimated", "true"):
         env = gym.make(ID, overrides={"observation": {"source": source}})
-        with_resets, step_only = _median(lambda env=env: _single(env, single_steps), runs)
+        with_resets, step_only = _median(lambda env=env: single_env_rate(env, single_steps), runs)
         print(f"  {ID + ' (' + source + ')':<34} {with_resets:>10,.0f} steps/s incl. resets"
               f" {step_only:>10,.0f} step only")  # fmt: skip
     print("native vector env via gym.make_vec (same-step autoreset):")
@@ -100,7 +100,7 @@ def report(runs: int = 3, quick: bool = False) -> None:
         steps = max(5, int(steps * scale))
         for source in ("estimated", "true"):
             envs = gym.make_vec(ID, num_envs=n, overrides={"observation": {"source": source}})
-            rate = _median(lambda envs=envs, steps=steps: _vector(envs, steps), runs)
+            rate = _median(lambda envs=envs, steps=steps: vector_env_rate(envs, steps), runs)
             print(f"  N = {n:>4} ({source:<9}) {rate:>12,.0f} env-steps/s")
     print("reset cost (single env, reset() without seed):")
     for label, overrides in (
