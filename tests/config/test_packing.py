@@ -39,6 +39,8 @@ def test_physics_defaults_equal_the_packed_default_configs():
     _same_record(calm.record, packed.record)
     assert calm.gusts.shape == packed.gusts.shape == (0, GUST_COLUMNS)
     _same_record(pack_wind(None).record, calm.record)
+    _same_record(pack_sensors(None), default_sensor_spec())
+    _same_record(pack_estimator(None)[0], estimator_record()[0])
 
 
 def test_none_builds_the_default_records():

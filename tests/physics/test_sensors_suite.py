@@ -67,7 +67,7 @@ def varied_run(seeds, configs, steps=30, ids=None):
     """Readings of a batch over time-varying states (vehicle ``ids[i]``'s own inputs)."""
     n = len(seeds)
     suite = SensorSuite(None, n, DT)
-    suite.reset(seeds, [pack_sensors(c) for c in configs])
+    suite.reset(seeds, None if configs is None else [pack_sensors(c) for c in configs])
     k = (np.arange(n) if ids is None else np.asarray(ids))[:, None]
     rows = []
     for step in range(steps):

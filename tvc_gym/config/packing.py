@@ -6,9 +6,12 @@ conversions of the ``*_deg`` keys) and fills those records with the physics' own
 every formula stays in physics:
 
 - ``pack_wind(WindConfig | None) -> PackedWind`` for ``WindField`` (``physics.wind.params``);
-- ``pack_sensors(SensorsConfig) -> SENSOR_SPEC_DTYPE`` record for ``SensorSuite``; the suite
-  discretizes it for its control step (``physics.sensing.params.discretize_spec``);
-- ``pack_estimator(EstimatorConfig) -> (1,) ESTIMATOR_PARAMS_DTYPE`` for ``AttitudeEstimator``.
+- ``pack_sensors(SensorsConfig | None) -> SENSOR_SPEC_DTYPE`` record for ``SensorSuite``; the
+  suite discretizes it for its control step (``physics.sensing.params.discretize_spec``);
+- ``pack_estimator(EstimatorConfig | None) -> (1,) ESTIMATOR_PARAMS_DTYPE`` for
+  ``AttitudeEstimator``.
+
+None packs the default configuration.
 
 The physics defaults (``still_air()``, ``default_sensor_spec()``, ``estimator_record()``) equal
 the packing of the default configurations (``tests/config/test_packing.py``).
@@ -29,7 +32,7 @@ import numpy as np
 from tvc_gym.config.sensors import EstimatorConfig, SensorsConfig
 from tvc_gym.config.wind import WindConfig
 from tvc_gym.physics.sensing.estimator import estimator_record
-from tvc_gym.physics.sensing.params import SENSOR_SPEC_DTYPE
+from tvc_gym.physics.sensing.params import SENSOR_SPEC_DTYPE, default_sensor_spec
 from tvc_gym.physics.wind.mil import SHEAR_Z0_FT
 from tvc_gym.physics.wind.params import (
     GUST_AMPLITUDE,
@@ -95,12 +98,15 @@ def pack_wind(config: WindConfig | None) -> PackedWind:
     return PackedWind(rec, gusts)
 
 
-def pack_sensors(config: SensorsConfig) -> np.void:
+def pack_sensors(config: SensorsConfig | None) -> np.void:
     """The ``SENSOR_SPEC_DTYPE`` record of a ``SensorsConfig`` (SI units; rate None -> 0).
 
-    The rates are checked against the control step where the suite discretizes the spec
-    (``SensorSuite``), since the configuration does not know the control step.
+    None gives ``default_sensor_spec()`` (the packing of ``SensorsConfig()``). The rates are
+    checked against the control step where the suite discretizes the spec (``SensorSuite``),
+    since the configuration does not know the control step.
     """
+    if config is None:
+        return default_sensor_spec()
     spec = np.zeros(1, dtype=SENSOR_SPEC_DTYPE)[0]
     gyro, accel = config.imu.gyro, config.imu.accel
     mag, baro, pitot = config.magnetometer, config.barometer, config.pitot
@@ -137,8 +143,13 @@ def pack_sensors(config: SensorsConfig) -> np.void:
     return spec
 
 
-def pack_estimator(config: EstimatorConfig) -> np.ndarray:
-    """The (1,) ``ESTIMATOR_PARAMS_DTYPE`` record of an ``EstimatorConfig`` (SI values)."""
+def pack_estimator(config: EstimatorConfig | None) -> np.ndarray:
+    """The (1,) ``ESTIMATOR_PARAMS_DTYPE`` record of an ``EstimatorConfig`` (SI values).
+
+    None gives ``estimator_record()`` (the packing of ``EstimatorConfig()``).
+    """
+    if config is None:
+        return estimator_record()
     return estimator_record(
         gyro_noise_density_rad_s_rthz=config.gyro_noise_density_rad_s_rthz,
         gyro_bias_random_walk_rad_s_rts=config.gyro_bias_random_walk_rad_s_rts,
