@@ -201,7 +201,7 @@ class WindArrays(NamedTuple):
     Attributes:
         params: (N,) ``WIND_DTYPE`` per-vehicle records.
         gusts: (N, G, GUST_COLUMNS) gust rows (``params["num_gusts"]`` used per vehicle).
-        data: (N, NDATA + G) per-vehicle float state (``D_*`` layout of ``wind_vehicle``).
+        data: (N, D_GUST + G) per-vehicle float state (``D_*`` layout of ``wind_vehicle``).
         rng: (N,) uint64 random streams.
         dt: the control step [s].
         flags: (N, 2) int64: pending stationary initialization, guard count of the step.
