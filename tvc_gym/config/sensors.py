@@ -19,7 +19,6 @@ vehicle (packed by ``tvc_gym.config.packing.pack_sensors`` for
 
 from __future__ import annotations
 
-import math
 from functools import cached_property
 from pathlib import Path
 from typing import Annotated, Any, Literal
