@@ -1,7 +1,7 @@
 # The default benchmark suite (make demo): attitude tracking, nominal vehicle in still air, and
 # eval-set vehicles (wider than training) in moderate Dryden turbulence plus 4 m/s steady wind.
 # python scripts/evaluate.py --suite configs/benchmark/default.yaml --agents pid lqr ...
-# Keys: docs/benchmark.md (tvc_gym/benchmark/suite.py); unknown keys are errors.
+# Keys: docs/benchmark.md (tvc_gym/evaluation/suite.py); unknown keys are errors.
 name: default
 env: TvcGym/AttitudeTracking-v0
 scenarios:

@@ -294,11 +294,11 @@ ALIGNED_AHRS = {"initial_attitude_std_deg": 1.0, "initial_gyro_bias_std_deg_s": 
 """Estimator defaults of an env: every reset aligns the AHRS at the true attitude and, by default
 (``observation.ahrs_alignment``), the gyros' true bias, as a ground alignment at rest would, so
 its initial uncertainties are an alignment's ~1 deg and ~0.01 deg/s (a 30 s alignment at rest
-learns the bias to ~0.003 deg/s, tests/physics/test_estimator.py), not a cold start's 30 deg and
-0.2 deg/s (``EstimatorConfig``'s defaults). With 30 deg the first accelerometer update rotated
-the aligned estimate by > 10 deg in 40 of 64 turbulent episodes (issue 7's baseline study);
+learns the bias to ~0.003 deg/s, tests/physics/sensing/test_estimator.py), not a cold start's
+30 deg and 0.2 deg/s (``EstimatorConfig``'s defaults). With 30 deg the first accelerometer update
+rotated the aligned estimate by > 10 deg in 40 of 64 turbulent episodes (issue 7's baseline study);
 started in flight with the bias unknown, manoeuvre accelerations leak into the bias estimate and
-6 % of forward-flight runs exceed 1 deg RMS (tests/physics/test_estimator_flight.py). With
+6 % of forward-flight runs exceed 1 deg RMS (tests/physics/sensing/test_estimator_flight.py). With
 ``ahrs_alignment: attitude``, raise ``estimator.initial_gyro_bias_std_deg_s`` to the sensors'
 turn-on spread."""
 

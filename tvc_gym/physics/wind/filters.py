@@ -20,7 +20,7 @@ phi-function integrals for the section row), so is the stationary covariance ``P
 ``integral_0^inf f_i f_j`` of the impulse responses; section: the Lyapunov blocks), and ``Q_d =
 P - Phi P Phi^T`` is the exact noise covariance of the step (the Van Loan integral, by the
 Lyapunov identity). The samples therefore have exactly the continuous statistics at any step,
-with no matrix exponential at run time; ``tests/physics/test_wind_turbulence.py`` checks ``Phi``
+with no matrix exponential at run time; ``tests/physics/wind/test_turbulence.py`` checks ``Phi``
 and ``Q_d`` against ``scipy.linalg.expm`` of the Van Loan matrix.
 """
 

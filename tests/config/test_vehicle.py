@@ -24,7 +24,7 @@ from tvc_gym.data import vehicles_dir
 
 PRESETS = ("tvc_av", "tvc_av_estimated")
 STANDARD_GRAVITY = 9.80665
-DOCS = Path(__file__).resolve().parents[1] / "docs" / "vehicle.md"
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "vehicle.md"
 
 
 @pytest.fixture

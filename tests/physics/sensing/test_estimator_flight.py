@@ -129,7 +129,7 @@ def test_the_flights_are_manoeuvres(flights):
 
 
 def test_forward_flight_manoeuvre_after_ground_alignment(flights):
-    """The issue's acceptance case, as for the hover manoeuvre (tests/physics/test_estimator.py):
+    """The issue's acceptance case, as for the hover manoeuvre (sensing/test_estimator.py):
     after 20 s of alignment at rest (the gyro bias is learnt), the RMS attitude error over the
     10 s manoeuvre is below 1 deg for every one of the 32 runs (8 flights x 4 power-on seeds;
     measured 0.02-0.53 deg) and the error never exceeds 2 deg (measured 0.55). (The heading-only

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from tests.physics.test_sensors import (
+from tests.physics.sensing.test_sensors import (
     DT,
     IDEAL,
     NOSE_UP,
