@@ -229,7 +229,7 @@ def resume(
     venv = VecNormalize.load(str(stats), inner) if stats.is_file() else fresh
     venv.training = True
     model = load_model(config, str(checkpoint / "model.zip"), venv)
-    model._last_obs = None  # force a reset of the new env on learn()
+    model.set_env(venv, force_reset=True)  # SB3's public way: learn() resets the new env
     buffer = checkpoint / "replay_buffer.pkl"
     if buffer.is_file() and hasattr(model, "load_replay_buffer"):
         model.load_replay_buffer(buffer)

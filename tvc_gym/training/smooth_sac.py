@@ -93,9 +93,10 @@ class SmoothSAC(SAC):
         # SB3's replay sampling stream (the global one its ``set_random_seed`` seeds), as ``sample``
         rows = np.random.randint(0, high, size=size)  # noqa: NPY002
         envs = np.random.randint(0, buffer.n_envs, size=size)  # noqa: NPY002
-        env = self._vec_normalize_env
-        obs = buffer._normalize_obs(buffer.observations[rows, envs], env)
-        next_obs = buffer._normalize_obs(buffer.next_observations[rows, envs], env)
+        env = self.get_vec_normalize_env()  # what SB3's own sampling normalizes with
+        obs, next_obs = buffer.observations[rows, envs], buffer.next_observations[rows, envs]
+        if env is not None:
+            obs, next_obs = env.normalize_obs(obs), env.normalize_obs(next_obs)
         return buffer.to_torch(obs), buffer.to_torch(next_obs)
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
