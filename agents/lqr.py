@@ -25,6 +25,7 @@ they are compared with. Weights and noise levels: ``LQRWeights`` (``configs/agen
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +38,7 @@ from tvc_gym.agents.lqr_design import LQRPointDesign, LQRWeights, design_point
 from tvc_gym.agents.pid import euler_rates_to_body
 from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
 
-__all__ = ["LQR_FILE", "LQRConfig", "LQRController"]
+__all__ = ["LQR_FILE", "LQRConfig", "LQRController", "LQRStep"]
 
 LQR_FILE = CONFIG_DIR / "lqr.yaml"
 
@@ -54,6 +55,29 @@ class LQRConfig(Frozen):
     )
     anti_windup_s: float = Field(0.1, gt=0.0, le=10.0, description="[s] back-calculation")
     min_thrust_ratio: float = Field(0.8, ge=0.0, le=1.0, description="[-] thrust floor")
+
+
+@dataclass(frozen=True, eq=False)
+class LQRStep:
+    """One control step's scheduled trim and estimate, (N, ...) rows.
+
+    Attributes:
+        obs: (N, D) observations.
+        k: (N,) left design point, wk: (N,) its blend weight (``schedule_weights``).
+        x0: (N, n) scheduled trim state, u0: (N, m) trim inputs.
+        dx: (N, n) filtered state deviation from x0.
+        dev: (N, n + d + z) the controlled deviation ``[dx - x_ref; d - u0_s; z]``.
+        error: (N, z) attitude error the integrators integrate [rad].
+    """
+
+    obs: np.ndarray
+    k: np.ndarray
+    wk: np.ndarray
+    x0: np.ndarray
+    u0: np.ndarray
+    dx: np.ndarray
+    dev: np.ndarray
+    error: np.ndarray
 
 
 class LQRController(Controller):
@@ -185,21 +209,35 @@ class LQRController(Controller):
         return y, error, a_ref
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
-        ctx, cfg, dt = self.context, self.config, self.context.control_dt_s
+        step = self._estimate(obs)
+        demand, command = self._control(step)
+        sat = self._saturate(command, step)
+        self._advance(step, demand, sat)
+        return self._actions(sat)
+
+    def _estimate(self, obs: np.ndarray) -> LQRStep:
+        """Measurement update and the control deviation of this step (steps 1-2)."""
         y, error, a_ref = self._measure(obs)
         speed = np.linalg.norm(self.x_pred[:, self._iv], axis=1)
         s = self._stack
         k, wk = schedule_weights(self._grid, speed)
         x0, y0, u0 = blend(self._x0, k, wk), blend(self._y0, k, wk), blend(s["u0"], k, wk)
-        L, C, K = blend(s["L"], k, wk), blend(s["C"], k, wk), blend(s["K"], k, wk)
+        L, C = blend(s["L"], k, wk), blend(s["C"], k, wk)
         # Measurement update (deviations from the scheduled trim).
         dx = self.x_pred - x0
         innovation = (y - y0) - np.einsum("npi,ni->np", C, dx)
         dx = dx + np.einsum("nip,np->ni", L, innovation)
-        # Control.
         dev = np.concatenate([dx, self.d - u0[:, self._servo], self.z], axis=1)
         dev[:, self._att] -= a_ref - x0[:, self._att]
-        u = u0 - np.einsum("nij,nj->ni", K, dev)
+        return LQRStep(obs=obs, k=k, wk=wk, x0=x0, u0=u0, dx=dx, dev=dev, error=error)
+
+    def _control(self, step: LQRStep) -> tuple[np.ndarray, np.ndarray]:
+        """(demand, command): ``u = u_trim - K dev`` both (step 3; the MPC overrides this)."""
+        u = step.u0 - np.einsum("nij,nj->ni", blend(self._stack["K"], step.k, step.wk), step.dev)
+        return u, u
+
+    def _saturate(self, u: np.ndarray, step: LQRStep) -> np.ndarray:
+        """Commands within the actuator limits (step 4)."""
         sat = u.copy()
         defl = np.zeros((u.shape[0], 3))
         channels = [c for c in self.designs[0].channels if c != 3]
@@ -207,18 +245,29 @@ class LQRController(Controller):
         defl = self.limits.deflections(defl)
         sat[:, self._servo] = defl[:, channels]
         t = self._thr
-        sat[:, t] = self.limits.throttle(u[:, t], u0[:, t], cfg.min_thrust_ratio)
+        sat[:, t] = self.limits.throttle(u[:, t], step.u0[:, t], self.config.min_thrust_ratio)
+        return sat
+
+    def _advance(self, step: LQRStep, demand: np.ndarray, sat: np.ndarray) -> None:
+        """Integrators with back-calculation of ``demand - sat``, then the time update (step 5)."""
+        cfg, dt, s = self.config, self.context.control_dt_s, self._stack
+        k, wk, x0, u0 = step.k, step.wk, step.x0, step.u0
         # Integrators with back-calculation anti-windup.
         kz_pinv = blend(self._kz_pinv, k, wk)
-        self.z += dt * error + (dt / cfg.anti_windup_s) * np.einsum("nzm,nm->nz", kz_pinv, u - sat)
+        aw = np.einsum("nzm,nm->nz", kz_pinv, demand - sat)
+        self.z += dt * step.error + (dt / cfg.anti_windup_s) * aw
         # Time update.
         Ad, Bd = blend(s["Ad"], k, wk), blend(s["Bd"], k, wk)
         du = sat - u0
         du[:, self._servo] = self.d - u0[:, self._servo]  # the servos see last step's command
-        self.x_pred = x0 + np.einsum("nij,nj->ni", Ad, dx) + np.einsum("nij,nj->ni", Bd, du)
+        self.x_pred = x0 + np.einsum("nij,nj->ni", Ad, step.dx) + np.einsum("nij,nj->ni", Bd, du)
         self.d = sat[:, self._servo]
         self.fresh[:] = False
-        full = np.zeros((u.shape[0], 4))
+
+    def _actions(self, sat: np.ndarray) -> np.ndarray:
+        """(N, 4) env actions of the commands in the design's channels."""
+        ctx = self.context
+        full = np.zeros((sat.shape[0], 4))
         full[:, list(self.designs[0].channels)] = sat
         if self.hover:
             full[:, 2] = ctx.canard_roll_center_rad[self.point]
