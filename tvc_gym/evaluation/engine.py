@@ -127,6 +127,9 @@ def run_suite(
                 for reason in batch.reasons[batch.failed]:
                     reasons[str(reason)] = reasons.get(str(reason), 0) + 1
                 row["failure_reasons"] = dict(sorted(reasons.items()))
+                statistics = getattr(controller, "solver_statistics", None)
+                if callable(statistics):  # optimizing controllers (mpc): solves, failures, times
+                    row["solver"] = statistics()
                 result.rows.append(row)
                 if log is not None:
                     log(f"{scenario.name}: {spec.name} done in {elapsed:.1f} s "

@@ -1,4 +1,4 @@
-"""Agent specs for the benchmark: ``pid``, ``lqr``, ``zero``, ``random``, ``NAME=model.zip``.
+"""Agent specs for the benchmark: ``pid``, ``lqr``, ``mpc``, ``zero``, ``random``, ``NAME=model.zip``.
 
 ``resolve_agents(["pid", "lqr", "ppo=models/ppo_attitude/model.zip"])`` parses the specs once;
 ``AgentSpec.build(env)`` makes the controller for a scenario env. The classical controllers live
@@ -93,6 +93,7 @@ def _classical(module: str, class_name: str, issue: str) -> Callable[[Any], Any]
 BUILTIN_AGENTS: dict[str, Callable[[Any], Any]] = {
     "pid": _classical("tvc_gym.agents.pid", "PIDController", "cascaded PID, docs/baselines.md"),
     "lqr": _classical("tvc_gym.agents.lqr", "LQRController", "LQR baseline, docs/baselines.md"),
+    "mpc": _classical("tvc_gym.agents.mpc", "MPCController", "linear MPC, docs/baselines.md"),
     "zero": lambda env: ZeroAgent(env.single_action_space.shape[0]),
     "random": lambda env: RandomAgent(env.single_action_space.shape[0]),
 }
