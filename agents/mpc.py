@@ -204,7 +204,9 @@ class MPCController(LQRController):
     def _allocate(self, n: int) -> None:
         """Row state, and one OSQP object per (row, design point), set up here, not in ``act``."""
         super()._allocate(n)
-        self._solvers: list[list[osqp.OSQP]] = [[self._setup(p) for p in self.qps] for _ in range(n)]
+        self._solvers: list[list[osqp.OSQP]] = [
+            [self._setup(p) for p in self.qps] for _ in range(n)
+        ]
         self._last_point = np.full(n, -1, dtype=np.int64)
         self._last_xy: list[tuple[np.ndarray, np.ndarray] | None] = [None] * n
 
@@ -264,6 +266,11 @@ class MPCController(LQRController):
 
     # -- control law ------------------------------------------------------------------------------
 
+    def _advance(self, step: LQRStep, demand: np.ndarray, sat: np.ndarray) -> None:
+        """The LQR's integrator and time update; keeps the applied commands (``command``)."""
+        super()._advance(step, demand, sat)
+        self.command = sat.copy()
+
     def _preview(self, step: LQRStep) -> tuple[np.ndarray, np.ndarray]:
         """(N, nr) shift of the initial rates and (N, (H + 1) nr) reference trajectory R."""
         n, horizon = step.dev.shape[0], self.config.horizon_steps
@@ -293,11 +300,12 @@ class MPCController(LQRController):
 
     def _bounds(self, point: _PointQP, u0: np.ndarray, d: np.ndarray, soft: np.ndarray):
         """(l, u) of the QP's rows for one vehicle (``_PointQP`` layout)."""
-        m, nb = point.m, point.nb
+        nb = point.nb
         low, high = self._box_low - u0, self._box_high - u0
         t = self._thr
         floor = throttle_of_fraction(
-            self.config.min_thrust_ratio * thrust_fraction(u0[t], self.limits.expo), self.limits.expo
+            self.config.min_thrust_ratio * thrust_fraction(u0[t], self.limits.expo),
+            self.limits.expo,
         )
         low[t] = min(float(floor), 1.0) - u0[t]
         parts_l, parts_u = [np.tile(low, nb)], [np.tile(high, nb)]

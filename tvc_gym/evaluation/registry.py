@@ -1,4 +1,4 @@
-"""Agent specs for the benchmark: ``pid``, ``lqr``, ``mpc``, ``zero``, ``random``, ``NAME=model.zip``.
+"""Agent specs for the benchmark: ``pid``, ``lqr``, ``mpc``, ``zero``, ``random``, ``NAME=x.zip``.
 
 ``resolve_agents(["pid", "lqr", "ppo=models/ppo_attitude/model.zip"])`` parses the specs once;
 ``AgentSpec.build(env)`` makes the controller for a scenario env. The classical controllers live
