@@ -23,8 +23,9 @@ AHRS estimate, the reference prefilter, the schedule on the filter's airspeed. I
 
 The QP's Hessian and constraint matrix are fixed per design point: one OSQP object per (vehicle,
 point), set up at ``reset``, updated (``q``, ``l``, ``u``) and warm-started every step (from
-the vehicle's previous solution when it changes point). A solve that does not reach ``solved``
-falls back to the LQR law (counted); the hard constraints act on the inputs only and always
+the vehicle's previous solution when it changes point). A solve that ends ``solved inaccurate``
+(within 10 eps at ``max_iter``) is used and counted; any other status falls back to the LQR law
+(counted as failed); the hard constraints act on the inputs only and always
 admit the previous command, and the state bounds are soft, so the QP is always feasible. The
 applied command still passes the LQR's limits (a no-op up to OSQP's tolerance). The
 integrators' back-calculation uses the unconstrained MPC's first move minus the applied one.
@@ -60,6 +61,7 @@ __all__ = ["MPC_FILE", "MPCConfig", "MPCController", "OSQPSettings"]
 
 MPC_FILE = CONFIG_DIR / "mpc.yaml"
 _INF = 1e30  # OSQP_INFTY
+_USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 
 
 class OSQPSettings(Frozen):
@@ -67,7 +69,7 @@ class OSQPSettings(Frozen):
 
     eps_abs: float = Field(1e-5, gt=0.0, le=1e-2, description="[-] absolute tolerance")
     eps_rel: float = Field(1e-5, gt=0.0, le=1e-2, description="[-] relative tolerance")
-    max_iter: int = Field(400, ge=10, le=100000, description="[-] iterations per solve")
+    max_iter: int = Field(1000, ge=10, le=100000, description="[-] iterations per solve")
     rho: float = Field(0.1, gt=0.0, description="[-] initial ADMM step")
     adaptive_rho_interval: int = Field(
         25, ge=1, le=10000, description="[-] iterations between rho updates (0 is clock-based)"
@@ -235,6 +237,7 @@ class MPCController(LQRController):
         self._cpu_s: list[np.ndarray] = []
         self._iters: list[np.ndarray] = []
         self._failed = 0
+        self._inaccurate = 0
         self._failures: dict[str, int] = {}
         self._soft = 0
         self._solves = 0
@@ -253,6 +256,7 @@ class MPCController(LQRController):
             "solves": int(self._solves),
             "failed_solves": int(self._failed),
             "failed_statuses": dict(sorted(self._failures.items())),
+            "inaccurate_solves": int(self._inaccurate),
             "soft_constraint_active": int(self._soft),
             "iterations_median": q(iters, 50),
             "iterations_p99": q(iters, 99),
@@ -364,7 +368,10 @@ class MPCController(LQRController):
             iters[i] = result.info.iter
             self._last_point[i] = j
             self._last_xy[i] = (result.x.copy(), result.y.copy())  # also a failed iterate
-            if result.info.status_val == osqp.SolverStatus.OSQP_SOLVED:
+            status = result.info.status_val
+            if status == osqp.SolverStatus.OSQP_SOLVED_INACCURATE:
+                self._inaccurate += 1  # within 10 eps at max_iter: used, and counted
+            if status in _USABLE:
                 command[i] = step.u0[i] + result.x[: point.m]
                 if np.any(result.x[point.nv :] > self.config.soft_active_tolerance):
                     self._soft += 1

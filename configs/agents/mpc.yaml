@@ -46,7 +46,7 @@ gains:
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
       horizon_steps: 40
-      blocks: &id001
+      blocks:
       - 1
       - 1
       - 2
@@ -61,10 +61,10 @@ gains:
       soft_rate_deg_s: 120.0
       slack_linear: 10.0
       slack_quadratic: 10.0
-      solver: &id002
+      solver:
         eps_abs: 1.0e-05
         eps_rel: 1.0e-05
-        max_iter: 400
+        max_iter: 1000
         rho: 0.1
         adaptive_rho_interval: 25
         polishing: false
@@ -107,14 +107,28 @@ gains:
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
       horizon_steps: 40
-      blocks: *id001
+      blocks:
+      - 1
+      - 1
+      - 2
+      - 2
+      - 4
+      - 6
+      - 8
+      - 16
       rate_reference: true
       cone_faces: 16
       soft_attitude_deg: 20.0
       soft_rate_deg_s: 120.0
       slack_linear: 10.0
       slack_quadratic: 10.0
-      solver: *id002
+      solver:
+        eps_abs: 1.0e-05
+        eps_rel: 1.0e-05
+        max_iter: 1000
+        rho: 0.1
+        adaptive_rho_interval: 25
+        polishing: false
   hover:
     tvc_av:
       weights:
@@ -155,11 +169,25 @@ gains:
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
       horizon_steps: 40
-      blocks: *id001
+      blocks:
+      - 1
+      - 1
+      - 2
+      - 2
+      - 4
+      - 6
+      - 8
+      - 16
       rate_reference: true
       cone_faces: 16
       soft_attitude_deg: 20.0
       soft_rate_deg_s: 120.0
       slack_linear: 10.0
       slack_quadratic: 10.0
-      solver: *id002
+      solver:
+        eps_abs: 1.0e-05
+        eps_rel: 1.0e-05
+        max_iter: 1000
+        rho: 0.1
+        adaptive_rho_interval: 25
+        polishing: false
