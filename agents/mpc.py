@@ -80,11 +80,13 @@ class OSQPSettings(Frozen):
 class MPCConfig(LQRConfig):
     """The LQR's weights and settings, plus the horizon, constraints and solver of the MPC."""
 
-    horizon_steps: int = Field(40, ge=1, le=400, description="[steps] prediction horizon N")
+    horizon_steps: int = Field(80, ge=1, le=400, description="[steps] prediction horizon N")
     blocks: tuple[int, ...] = Field(
-        (1, 1, 2, 2, 4, 6, 8, 16), description="[steps] input blocks (sum = horizon_steps)"
+        (1, 1, 2, 2, 4, 6, 8, 16, 40), description="[steps] input blocks (sum = horizon_steps)"
     )
-    rate_reference: bool = Field(True, description="shift the body rates by the reference's")
+    rate_reference: bool = Field(
+        False, description="shift the body rates by the reference's too (else attitude, as LQR)"
+    )
     cone_faces: int = Field(16, ge=4, le=64, description="[-] faces of the cone polygon (even)")
     soft_attitude_deg: float = Field(20.0, gt=0.0, le=90.0, description="[deg] soft bound")
     soft_rate_deg_s: float = Field(120.0, gt=0.0, le=720.0, description="[deg/s] soft bound")

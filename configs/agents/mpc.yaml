@@ -45,7 +45,7 @@ gains:
       - 60.0
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
-      horizon_steps: 40
+      horizon_steps: 80
       blocks:
       - 1
       - 1
@@ -55,7 +55,8 @@ gains:
       - 6
       - 8
       - 16
-      rate_reference: true
+      - 40
+      rate_reference: false
       cone_faces: 16
       soft_attitude_deg: 20.0
       soft_rate_deg_s: 120.0
@@ -106,7 +107,7 @@ gains:
       - 60.0
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
-      horizon_steps: 40
+      horizon_steps: 80
       blocks:
       - 1
       - 1
@@ -116,7 +117,8 @@ gains:
       - 6
       - 8
       - 16
-      rate_reference: true
+      - 40
+      rate_reference: false
       cone_faces: 16
       soft_attitude_deg: 20.0
       soft_rate_deg_s: 120.0
@@ -168,7 +170,7 @@ gains:
       - 60.0
       anti_windup_s: 0.1
       min_thrust_ratio: 0.8
-      horizon_steps: 40
+      horizon_steps: 80
       blocks:
       - 1
       - 1
@@ -178,7 +180,8 @@ gains:
       - 6
       - 8
       - 16
-      rate_reference: true
+      - 40
+      rate_reference: false
       cone_faces: 16
       soft_attitude_deg: 20.0
       soft_rate_deg_s: 120.0

@@ -37,10 +37,10 @@ def lqr() -> LQRController:
 def test_unconstrained_mpc_is_the_lqr_gain(lqr):
     """Closed-form check: with the DARE solution as terminal cost, no move blocking and no active
     constraint, dynamic programming makes the MPC's first move the LQR's ``-K x`` for any
-    horizon. At every design point the condensed QP's gain ``first rows of H^-1 Gx`` equals the
-    design's K to 1e-9 relative (round-off of a 160-variable dense solve: measured 1e-12)."""
+    horizon. At every design point the condensed QP's gain ``first rows of H^-1 Gx`` (horizon 80,
+    320 variables) equals the design's K to 1e-9 relative (round-off; measured ~1e-12)."""
     for design in lqr.designs:
-        qp = condense(design, (1,) * 40)
+        qp = condense(design, (1,) * 80)
         kx, _ = unconstrained_gain(qp)
         scale = np.abs(design.K).max()
         np.testing.assert_allclose(kx, design.K, rtol=0, atol=1e-9 * scale)
@@ -50,7 +50,7 @@ def test_osqp_solution_of_the_unconstrained_qp_is_the_lqr_move(lqr):
     """The same through OSQP: the controller's QP (slack rows and all) with its input and state
     bounds opened gives ``v_0 = -K x_0`` for random deviations, to 1e-5 relative to |K x|
     (OSQP at eps 1e-9; the slack rows are inactive at zero slack)."""
-    cfg = MPCConfig(weights=lqr.config.weights, blocks=(1,) * 40)
+    cfg = MPCConfig(weights=lqr.config.weights, horizon_steps=40, blocks=(1,) * 40)
     mpc = MPCController(lqr.context, config=cfg)
     point = mpc.qps[3]
     design = point.qp.design
