@@ -22,7 +22,7 @@ test: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/python scripts/evaluate.py --suite configs/benchmark/default.yaml \
-		--agents pid lqr ppo=models/ppo_attitude/model.zip \
+		--agents pid lqr mpc ppo=models/ppo_attitude/model.zip \
 		--json results/benchmark.json --csv results/benchmark.csv --plots results/plots \
 		--rerun results/benchmark.rrd
 
