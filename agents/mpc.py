@@ -7,7 +7,7 @@ AHRS estimate, the reference prefilter, the schedule on the filter's airspeed. I
 ``u = u_trim - K dev`` each vehicle solves, every control step, the condensed QP of
 ``tvc_gym.agents.mpc_design`` at its nearest design point:
 
-    min  V' H V + 2 V' (Gx x0 + Gr R) + rho_1 1's + rho_2 s's
+    min  1/2 V' H V + V' (Gx x0 + Gr R) + rho_1 1's + 1/2 rho_2 s's     (OSQP's form: J / 2)
     s.t. servo ranges, gimbal cone, canard range, throttle in [floor, 1]     (every block)
          |u_b - u_{b-1}| <= rate_max T (servo channels; u_{-1} the command in flight)
          -b - s <= x_k (tracked attitude, rates) <= b + s,  s >= 0         (block ends)

@@ -29,7 +29,8 @@ design point, only the linear term and the bounds change per step.
 
 **Soft state bounds.** The tracked attitude and rate deviations are kept within bounds at the
 block ends, softened by one slack per state ``s >= 0`` (``-b - s <= x_k <= b + s``) charged
-``rho_1 s + rho_2 s^2`` (an exact penalty for ``rho_1`` above the multipliers): the QP is always
+``rho_1 s + rho_2 s^2 / 2`` against ``J / 2`` (``tvc_gym.agents.mpc``; an exact penalty for
+``rho_1`` above the multipliers): the QP is always
 feasible, since the hard constraints are on the inputs only and the previous command satisfies
 them.
 """

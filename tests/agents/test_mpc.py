@@ -193,3 +193,21 @@ def test_same_seed_same_results_and_rows_are_independent():
     single = _fly(single_env, MPCController.from_env(single_env), 150, 11)[0]
     single_env.close()
     np.testing.assert_array_equal(single[:, 0], first[:, 0])
+
+
+def test_evaluate_reports_the_solver_statistics(tmp_path):
+    """Smoke test of ``scripts/evaluate.py --agents mpc``: the JSON row carries the solve counts
+    and the per-vehicle solve-time median and P99 (timings are not asserted: shared machine)."""
+    import json
+
+    from tests.scripts._scripts import load_script
+
+    out = tmp_path / "mpc.json"
+    main = load_script("evaluate").main
+    assert main(["--agents", "mpc", "--episodes", "2", "--json", str(out), "--quiet"]) == 0
+    (row,) = json.loads(out.read_text())["results"]
+    solver = row["solver"]
+    assert row["failure_rate"] == 0.0
+    assert solver["solves"] == 2 * 1000 and solver["failed_solves"] == 0
+    assert 0.0 < solver["solve_time_ms_median"] <= solver["solve_time_ms_p99"]
+    assert 0.0 < solver["solve_cpu_ms_median"] <= solver["solve_cpu_ms_p99"]
