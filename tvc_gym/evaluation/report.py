@@ -10,7 +10,8 @@ JSON (``to_json``)::
                   "failure_reasons": {"attitude_limit": 1}}]}
 
 Values are rounded to 6 significant digits and undefined values are ``null``; nothing depends on
-the clock, so the same command writes the same bytes.
+the clock, so the same command writes the same bytes (except the solve times in the ``solver``
+entry that an optimizing controller such as ``mpc`` adds to its rows).
 """
 
 from __future__ import annotations
