@@ -16,6 +16,7 @@ import time
 import gymnasium as gym
 import numpy as np
 from tvc_gym.agents.lqr import LQRController
+from tvc_gym.agents.mpc import MPCController
 from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
@@ -46,7 +47,7 @@ def main() -> None:
             obs, info = env.reset(seed=0)
             zero = np.zeros((n, 4))
             step_s = _time(lambda env=env, zero=zero: env.step(zero), args.steps)
-            for cls in (PIDController, LQRController):
+            for cls in (PIDController, LQRController, MPCController):
                 t0 = time.perf_counter()
                 controller = cls.from_env(env)
                 build_ms = 1e3 * (time.perf_counter() - t0)
