@@ -14,7 +14,6 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from tvc_gym.agents.registry import build_lqr, build_pid
-
 from tvc_gym.config.reading import ConfigError
 from tvc_gym.evaluation import AgentSpec, run_suite
 from tvc_gym.evaluation.scenarios import STEP_AXES, scenario_suite

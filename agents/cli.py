@@ -15,7 +15,6 @@ __all__ = ["evaluate"]
 def evaluate(argv: Sequence[str] | None = None, prog: str | None = "tvc-evaluate") -> int:
     """Register the controllers, then run ``tvc_gym.evaluation.cli.main``; the exit code."""
     import tvc_gym.agents.registry  # noqa: F401  (registers pid, lqr and the model loader)
-
     from tvc_gym.evaluation.cli import main
 
     return main(argv, prog=prog)

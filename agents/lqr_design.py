@@ -39,8 +39,8 @@ import numpy as np
 from pydantic import Field
 from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
-from tvc_gym.agents.schedule import DesignPoint
 
+from tvc_gym.agents.schedule import DesignPoint
 from tvc_gym.config.base import FrozenModel
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 

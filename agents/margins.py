@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+
 from tvc_gym.agents.lqr_design import LQRPointDesign
 from tvc_gym.agents.pid_gains import PIDGains
 
@@ -290,7 +291,6 @@ def _table(vehicle: str, task: str) -> list[str]:
     from tvc_gym.agents.base import ControlContext
     from tvc_gym.agents.lqr import LQRController
     from tvc_gym.agents.pid import PIDController
-
     from tvc_gym.envs.config import default_fields, load_env_config
     from tvc_gym.envs.layout import ObservationLayout
 

@@ -43,13 +43,13 @@ from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
+
 from tvc_gym.agents.airdata import AirDataFilter
 from tvc_gym.agents.base import ControlContext, Controller
 from tvc_gym.agents.gains import gains_for, load_gain_file, shipped_gain_file
 from tvc_gym.agents.limits import ActuatorLimits, tilt_error
 from tvc_gym.agents.pid_gains import PIDGains
 from tvc_gym.agents.schedule import blend, design_points, interpolate, schedule_weights
-
 from tvc_gym.physics.atmosphere import G0
 
 __all__ = ["PID_FILE", "PIDController", "euler_rates_to_body"]

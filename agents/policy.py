@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from tvc_gym.agents.base import PolicyController
 
 __all__ = ["NormalizedPolicy", "detect_algorithm", "load_policy", "normalization_path"]

@@ -1,7 +1,7 @@
 """Wire the controllers of ``tvc_gym.agents`` into the evaluation engine by name.
 
-Importing this module registers ``pid`` and ``lqr`` (``register_agent``) and the SB3 model loader
-for ``NAME=path/to/model.zip`` specs (``register_model_loader``) with
+Importing this module registers ``pid``, ``lqr`` and ``mpc`` (``register_agent``) and the SB3
+model loader for ``NAME=path/to/model.zip`` specs (``register_model_loader``) with
 ``tvc_gym.evaluation.registry``. The dependency points one way, agents -> evaluation: the engine
 never imports this package, and ``tvc-evaluate`` (``tvc_gym.agents.cli``) imports this module
 before it parses ``--agents``.
@@ -18,7 +18,7 @@ from typing import Any
 
 from tvc_gym.evaluation.registry import register_agent, register_model_loader
 
-__all__ = ["build_lqr", "build_pid", "load_model"]
+__all__ = ["build_lqr", "build_mpc", "build_pid", "load_model"]
 
 
 def build_pid(env: Any) -> Any:
@@ -35,6 +35,13 @@ def build_lqr(env: Any) -> Any:
     return LQRController.from_env(env)
 
 
+def build_mpc(env: Any) -> Any:
+    """The linear MPC (``tvc_gym.agents.mpc.MPCController``) on the LQR's design of ``env``."""
+    from tvc_gym.agents.mpc import MPCController
+
+    return MPCController.from_env(env)
+
+
 def load_model(path: Path, env: Any) -> Any:
     """A saved SB3 model as a controller (``tvc_gym.agents.policy.load_policy``)."""
     from tvc_gym.agents.policy import load_policy
@@ -44,4 +51,5 @@ def load_model(path: Path, env: Any) -> Any:
 
 register_agent("pid", build_pid, "cascaded PID, docs/baselines.md")
 register_agent("lqr", build_lqr, "gain-scheduled LQR, docs/baselines.md")
+register_agent("mpc", build_mpc, "linear MPC (OSQP) on the LQR's design, docs/baselines.md")
 register_model_loader(load_model)

@@ -49,13 +49,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from scipy.optimize import minimize
+
 from tvc_gym.agents.base import ControlContext
 from tvc_gym.agents.gains import GAIN_DIR, load_gain_file, write_gain_file
 from tvc_gym.agents.limits import tilt_error
 from tvc_gym.agents.lqr import LQRConfig, LQRController
 from tvc_gym.agents.pid import PIDController
 from tvc_gym.agents.pid_gains import PIDGains
-
 from tvc_gym.envs.registration import PRESET_ENV_IDS
 from tvc_gym.evaluation.rollouts import attitude_error, reference_attitudes
 from tvc_gym.physics import state as sx

@@ -6,11 +6,11 @@ from importlib import resources
 from pathlib import Path
 
 import pytest
+
 from tvc_gym.agents.gains import GAIN_DIR, gains_for, load_gain_file, shipped_gain_file
 from tvc_gym.agents.lqr import LQR_FILE, LQRConfig
 from tvc_gym.agents.pid import PID_FILE
 from tvc_gym.agents.pid_gains import PIDGains
-
 from tvc_gym.config.reading import ConfigError
 
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.linalg import expm
+
+import tvc_gym  # noqa: F401  (registers the env ids)
 from tvc_gym.agents.base import ControlContext
 from tvc_gym.agents.lqr import LQRConfig, LQRController
 from tvc_gym.agents.margins import closed_loop_eigenvalues, lqr_loops, pid_loops
 from tvc_gym.agents.pid import PIDController
-
-import tvc_gym  # noqa: F401  (registers the env ids)
 from tvc_gym.envs.config import default_fields, load_env_config
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
 from tvc_gym.evaluation import AgentSpec, run_suite

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from tvc_gym.agents.base import ControlContext
 from tvc_gym.agents.lqr import LQRController
 from tvc_gym.agents.margins import LinearLoop, lqr_loops, margins_of, pid_loops
 from tvc_gym.agents.pid import PIDController
-
 from tvc_gym.envs.config import default_fields, load_env_config
 from tvc_gym.envs.layout import TVC_ACTION_NAMES, ObservationLayout
 

@@ -5,14 +5,14 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+
+import tvc_gym  # noqa: F401  (registers the env ids)
 from tvc_gym.agents.base import ControlContext
 from tvc_gym.agents.gains import gains_for
 from tvc_gym.agents.limits import ActuatorLimits, tilt_error
 from tvc_gym.agents.pid import PIDController
 from tvc_gym.agents.pid_gains import PIDGains
 from tvc_gym.agents.schedule import design_points, interpolate
-
-import tvc_gym  # noqa: F401  (registers the env ids)
 from tvc_gym.analysis.linearize import linearize
 from tvc_gym.config.reading import ConfigError
 from tvc_gym.envs import actions as act

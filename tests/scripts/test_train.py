@@ -132,6 +132,7 @@ def test_model_trained_on_fewer_fields_flies_the_default_env(tmp_path):
     Another source, or a missing field, is a clear error."""
     import gymnasium as gym
     import numpy as np
+
     from tvc_gym.agents.policy import load_policy
 
     params = {"learning_starts": 64, "batch_size": 32, "buffer_size": 1000}

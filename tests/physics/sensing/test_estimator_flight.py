@@ -19,9 +19,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from tvc_gym.agents.pid import PIDController
 
 import tvc_gym  # noqa: F401  (registers the env ids)
+from tvc_gym.agents.pid import PIDController
 from tvc_gym.config.packing import pack_estimator, pack_sensors
 from tvc_gym.config.sensors import SensorsConfig
 from tvc_gym.physics import state as sx
