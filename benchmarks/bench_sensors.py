@@ -76,7 +76,7 @@ def report(runs: int = 5, steps: int | None = None) -> None:
     print("sensors + AHRS per control step (SensorSuite.measure + AttitudeEstimator.update)")
     print(f"{'N':>6} {'kernels':>8} {'part':>8} {'min us':>10} {'median us':>10} "
           f"{'ns/vehicle':>11}")  # fmt: skip
-    from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES
+    from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES
 
     for n, serial in [(n, False) for n in SIZES] + [(SIZES[-1], True)]:
         count = steps if steps is not None else (2000 if n == 1 else 100)

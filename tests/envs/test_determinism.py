@@ -10,7 +10,7 @@ from gymnasium.vector import AutoresetMode
 import tvc_gym  # noqa: F401
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.single import TvcEnv
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES
+from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES
 
 from .compare import assert_same
 

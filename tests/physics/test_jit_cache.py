@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from tvc_gym.physics._jit import invalidate_stale_cache, module_digests
+from tvc_gym.physics.jit import invalidate_stale_cache, module_digests
 
 
 def _write(directory, name, text):
@@ -28,7 +28,7 @@ def test_any_change_drops_the_whole_cache(tmp_path):
 
     _write(tmp_path, "wind", "import math  # edited\n")  # no other module imports it
     assert invalidate_stale_cache(tmp_path)
-    assert not list((tmp_path / "__pycache__").glob("*.nb*"))  # all of it (_jit docstring)
+    assert not list((tmp_path / "__pycache__").glob("*.nb*"))  # all of it (physics.jit docstring)
     assert not invalidate_stale_cache(tmp_path)  # the new stamp holds
 
     for module in ("base", "model", "sim", "wind"):

@@ -31,7 +31,7 @@ import numpy as np
 
 from tvc_gym.envs.layout import A_PITCH, A_ROLL, A_THROTTLE_DIRECT, A_THROTTLE_TVC, A_YAW
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 MODE_TVC = 0
 MODE_DIRECT = 1

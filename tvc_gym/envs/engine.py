@@ -35,7 +35,7 @@ from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
 from tvc_gym.envs.termination import limits_vector
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit
+from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES, jit
 from tvc_gym.physics.rng import next_uniform, seed_streams
 from tvc_gym.physics.sensing.estimator import NOUT_ESTIMATE, AttitudeEstimator
 from tvc_gym.physics.sensing.params import NOUT

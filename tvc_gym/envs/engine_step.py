@@ -24,7 +24,7 @@ import numpy as np
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import layout as lay
 from tvc_gym.envs import observe as kn
-from tvc_gym.physics._jit import jit, jit_no_refcount, jit_parallel_no_refcount
+from tvc_gym.physics.jit import jit, jit_no_refcount, jit_parallel_no_refcount
 from tvc_gym.physics.model import advance_vehicle
 from tvc_gym.physics.sensing import params as sp
 from tvc_gym.physics.sensing.estimator import estimate_vehicle
@@ -88,7 +88,7 @@ def _vehicles(
     ``copy_out``, each vehicle's observation, reward, reward terms, state, termination code and
     truncation flag are also copied into the ``out_*`` arrays (a caller's fresh arrays,
     ``set_outputs``) while its rows are in cache. Compiled twice from this one source, without
-    reference counting (``physics._jit``; nothing here allocates): ``_vehicles_serial``
+    reference counting (``physics.jit``; nothing here allocates): ``_vehicles_serial``
     (``prange`` is ``range`` there) and ``_vehicles_parallel``.
 
     Returns:

@@ -22,7 +22,6 @@ from tvc_gym.envs import tasks as tk
 from tvc_gym.envs.rewards import NW, reward_terms
 from tvc_gym.envs.termination import NL, termination_code
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.aero import air_data, airspeed_crossflow
 from tvc_gym.physics.elementary import atan2
 from tvc_gym.physics.frames import (
@@ -32,6 +31,7 @@ from tvc_gym.physics.frames import (
     rotate_body_to_ned,
     rotate_ned_to_body,
 )
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.propulsion import rotor_speed_target
 from tvc_gym.physics.rng import next_word
 

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 REWARD_TERMS = (
     "alive",

@@ -34,13 +34,13 @@ import math
 import numpy as np
 
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import (
     atmosphere_scalar,
     calibrated_airspeed_scalar,
     impact_pressure_scalar,
 )
 from tvc_gym.physics.frames import quaternion_from_euler_zyx_scalar, quaternion_multiply_scalar
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.rng import next_uniform
 
 REFERENCE_KINDS = ("hold", "step", "doublet", "3211", "smooth")

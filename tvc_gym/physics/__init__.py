@@ -1,5 +1,5 @@
 """Physics core of tvc-gym: batched numba kernels; never imports gymnasium, torch or SB3."""
 
-from tvc_gym.physics._jit import invalidate_stale_cache
+from tvc_gym.physics.jit import invalidate_stale_cache
 
 invalidate_stale_cache()

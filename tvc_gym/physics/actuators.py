@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.params import PARAMS_DTYPE
 from tvc_gym.physics.state import NUM_SERVOS, SERVO_NAMES
 

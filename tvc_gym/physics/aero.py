@@ -37,8 +37,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.elementary import atan2
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.params import (
     AERO_SCALE_AXIAL,
     AERO_SCALE_CANARD,

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 # Constants (FIDELITY 1.1). Derived values are computed from the defining ones, so that e.g. CAS
 # equals TAS exactly at sea level; the comments give the rounded textbook figure.

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 
-from tvc_gym.physics._jit import jit, jit_outlined
+from tvc_gym.physics.jit import jit, jit_outlined
 
 __all__ = ["atan2", "sin_cos"]
 

@@ -24,8 +24,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.elementary import sin_cos
+from tvc_gym.physics.jit import jit
 
 # ------------------------------------------------------------------------------------------------
 # Scalar kernels.

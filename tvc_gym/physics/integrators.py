@@ -18,7 +18,7 @@ or, for Euler, ``derivative(x, ..., k1); euler_update(x, k1, dt, n)``. All helpe
 
 from __future__ import annotations
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 INTEGRATOR_RK4 = 0
 INTEGRATOR_EULER = 1

@@ -29,12 +29,12 @@ from __future__ import annotations
 import math
 
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.actuators import advance_servo, canard_effective, delay_line
 from tvc_gym.physics.aero import aero_force_moment
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 from tvc_gym.physics.frames import normalize_quaternion_inplace, rotate_ned_to_body
 from tvc_gym.physics.integrators import INTEGRATOR_RK4, axpy_into, euler_update, rk4_combine
+from tvc_gym.physics.jit import jit, jit_outlined
 from tvc_gym.physics.propulsion import (
     advance_battery,
     reaction_torque,

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 CELL_VOLTAGE_NOMINAL_V = 3.7
 """Nominal LiPo cell voltage [V] (6S = 22.2 V in the Mercury EDF data): ``voltage_ratio`` = 1."""

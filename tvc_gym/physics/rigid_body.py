@@ -20,7 +20,6 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tvc_gym.physics._jit import jit, jit_parallel
 from tvc_gym.physics.frames import (
     normalize_quaternion_inplace,
     quaternion_rate_scalar,
@@ -34,6 +33,7 @@ from tvc_gym.physics.integrators import (
     integrator_id,
     rk4_combine,
 )
+from tvc_gym.physics.jit import jit, jit_parallel
 from tvc_gym.physics.state import (
     NX_RIGID,
     OMEGA_P,

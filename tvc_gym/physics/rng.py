@@ -41,7 +41,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 __all__ = ["fill_normal", "next_normal", "next_uniform", "seed_streams"]
 

@@ -25,13 +25,6 @@ import numpy as np
 
 from tvc_gym.physics import model
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import (
-    PARALLEL_MIN_VEHICLES,
-    jit,
-    jit_no_refcount,
-    jit_parallel,
-    jit_parallel_no_refcount,
-)
 from tvc_gym.physics.actuators import discretize_servos, servo_delay_steps, servo_discretization
 from tvc_gym.physics.aero import air_data
 from tvc_gym.physics.atmosphere import (
@@ -41,6 +34,13 @@ from tvc_gym.physics.atmosphere import (
 )
 from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, rotate_ned_to_body
 from tvc_gym.physics.integrators import integrator_id
+from tvc_gym.physics.jit import (
+    PARALLEL_MIN_VEHICLES,
+    jit,
+    jit_no_refcount,
+    jit_parallel,
+    jit_parallel_no_refcount,
+)
 from tvc_gym.physics.params import PARAMS_DTYPE
 from tvc_gym.physics.propulsion import rotor_speed_target
 
@@ -321,7 +321,7 @@ class Simulator:
             ``gust_rates_body_rad_s`` at the current state; without it those arrays keep
             whatever the caller puts there (zeros: still air).
         parallel: run the threaded (``prange``) driver; default (None) from N
-            (``N >= _jit.PARALLEL_MIN_VEHICLES``). Both drivers give identical results; the
+            (``N >= jit.PARALLEL_MIN_VEHICLES``). Both drivers give identical results; the
             choice is for measurements (``benchmarks/bench_wind.py``).
 
     The wind is held over the substeps of a control step (zero-order hold of exact samples).

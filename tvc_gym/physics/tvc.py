@@ -30,8 +30,8 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.elementary import sin_cos
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.params import GIMBAL_LIMIT_CONE, GIMBAL_ORDER_PITCH_YAW, GIMBAL_ORDER_YAW_PITCH
 
 _ORDERS = {"pitch_yaw": GIMBAL_ORDER_PITCH_YAW, "yaw_pitch": GIMBAL_ORDER_YAW_PITCH}

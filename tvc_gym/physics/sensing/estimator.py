@@ -31,8 +31,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.frames import euler_zyx_from_quaternion_scalar, normalize_quaternion_scalar
+from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.sensing.mekf import (
     E_B,
     E_GYRO,

@@ -45,7 +45,6 @@ from __future__ import annotations
 
 import math
 
-from tvc_gym.physics._jit import jit, jit_outlined
 from tvc_gym.physics.atmosphere import G0
 from tvc_gym.physics.elementary import sin_cos
 from tvc_gym.physics.frames import (
@@ -53,6 +52,7 @@ from tvc_gym.physics.frames import (
     quaternion_from_dcm_scalar,
     quaternion_multiply_scalar,
 )
+from tvc_gym.physics.jit import jit, jit_outlined
 from tvc_gym.physics.sensing.params import O_ACCEL, O_CAS, O_GYRO, O_MAG
 
 __all__ = [

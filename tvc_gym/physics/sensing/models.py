@@ -24,12 +24,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
 from tvc_gym.physics.atmosphere import (
     calibrated_airspeed_scalar,
     impact_pressure_scalar,
     pressure_altitude_scalar,
 )
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.rng import next_normal
 from tvc_gym.physics.sensing.params import (
     BARO,

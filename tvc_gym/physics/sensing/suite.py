@@ -37,9 +37,9 @@ import numba
 import numpy as np
 
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.atmosphere import atmosphere_scalar
 from tvc_gym.physics.frames import rotate_ned_to_body
+from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.rng import seed_streams
 from tvc_gym.physics.sensing.models import (
     baro_sample,

@@ -53,8 +53,8 @@ import numba
 import numpy as np
 
 from tvc_gym.physics import state as sx
-from tvc_gym.physics._jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.frames import rotate_body_to_ned, rotate_ned_to_body
+from tvc_gym.physics.jit import PARALLEL_MIN_VEHICLES, jit, jit_outlined, jit_parallel
 from tvc_gym.physics.rng import seed_streams
 from tvc_gym.physics.wind.mil import log_shear_speed, one_minus_cosine
 from tvc_gym.physics.wind.params import (

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_outlined
+from tvc_gym.physics.jit import jit, jit_outlined
 from tvc_gym.physics.rng import next_normal
 
 SHAPE_OU = 0  # Dryden u, rotational p

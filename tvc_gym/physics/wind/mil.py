@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 
 FT_M = 0.3048  # [m/ft]
 KNOT_M_S = 1852.0 / 3600.0  # [m/s per kt]

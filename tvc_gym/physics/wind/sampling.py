@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit
+from tvc_gym.physics.jit import jit
 from tvc_gym.physics.rng import seed_streams
 from tvc_gym.physics.wind.params import (
     DEFAULT_AIRSPEED_MIN_M_S,

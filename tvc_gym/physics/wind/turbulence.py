@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from tvc_gym.physics._jit import jit, jit_outlined
+from tvc_gym.physics.jit import jit, jit_outlined
 from tvc_gym.physics.rng import next_normal
 from tvc_gym.physics.wind.filters import (
     CACHE_SIZE,
