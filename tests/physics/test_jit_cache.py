@@ -59,3 +59,39 @@ def test_type_checking_imports_are_not_dependencies(tmp_path):
     before = module_digests(tmp_path)
     _write(tmp_path, "wind", "X = 2\n")
     assert module_digests(tmp_path)["sim"] == before["sim"]
+
+
+def _plant_subpackage(root):
+    (root / "wind").mkdir()
+    _write(root, "wind/__init__", "")
+    _write(root, "wind/filters", "A = 1\n")
+    _write(root, "wind/field", "from tvc_gym.physics.wind import filters\n")
+    _write(root, "model", "from tvc_gym.physics.wind.field import X\n")
+    for cache in (root / "__pycache__", root / "wind" / "__pycache__"):
+        cache.mkdir()
+
+
+def test_subfolders_are_walked_and_their_caches_dropped(tmp_path):
+    """Modules in subpackages are keyed by dotted name and ``from pkg import module`` is an edge."""
+    _plant_subpackage(tmp_path)
+    digests = module_digests(tmp_path)
+    assert {"model", "wind", "wind.field", "wind.filters"} <= set(digests)
+    assert not invalidate_stale_cache(tmp_path)
+    _cache_files(tmp_path, "model")
+    _cache_files(tmp_path / "wind", "field")
+    _write(tmp_path, "wind/filters", "A = 2\n")  # two levels below model, in a subfolder
+    after = module_digests(tmp_path)
+    assert after["model"] != digests["model"] and after["wind.field"] != digests["wind.field"]
+    assert invalidate_stale_cache(tmp_path)
+    assert not list(tmp_path.rglob("*.nb*"))  # the subfolder's cache went too
+
+
+def test_a_moved_module_is_never_served_stale(tmp_path):
+    """Moving a module (same code, new folder) changes its key: no cache outlives the move."""
+    _plant_subpackage(tmp_path)
+    assert not invalidate_stale_cache(tmp_path)
+    _cache_files(tmp_path / "wind", "filters")
+    (tmp_path / "wind" / "filters.py").rename(tmp_path / "filters.py")  # wind/filters -> filters
+    _write(tmp_path, "wind/field", "from tvc_gym.physics import filters\n")
+    assert invalidate_stale_cache(tmp_path)
+    assert not list(tmp_path.rglob("*.nb*"))

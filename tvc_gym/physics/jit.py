@@ -62,12 +62,20 @@ _STAMP = "tvc_gym_kernels.json"
 
 
 def _sources(directory: Path) -> dict[str, Path]:
-    """Every physics module under ``directory``, keyed by its dotted name inside the package."""
-    return {
-        ".".join(path.relative_to(directory).with_suffix("").parts): path
-        for path in sorted(directory.rglob("*.py"))
-        if "__pycache__" not in path.parts
-    }
+    """Every physics module under ``directory``, keyed by its dotted name inside the package.
+
+    A subpackage's ``__init__.py`` is keyed by the package's name (``"wind"``), the physics
+    package's own by ``"__init__"``.
+    """
+    sources = {}
+    for path in sorted(directory.rglob("*.py")):
+        parts = path.relative_to(directory).with_suffix("").parts
+        if "__pycache__" in parts:
+            continue
+        if parts[-1] == "__init__" and len(parts) > 1:
+            parts = parts[:-1]  # a subpackage's __init__ is the package: "wind"
+        sources[".".join(parts)] = path
+    return sources
 
 
 def _physics_imports(source: Path, names: set[str]) -> set[str]:
