@@ -81,17 +81,30 @@ class NormalizedPolicy(PolicyController):
 
     def __init__(
         self, policy: Any, normalizer: Any | None = None, deterministic: bool = True,
-        columns: np.ndarray | None = None,
+        columns: np.ndarray | None = None, integrator: Any | None = None,
     ) -> None:  # fmt: skip
         super().__init__(policy, deterministic)
         self.normalizer = normalizer
         self.columns = columns
+        self.integrator = integrator
+
+    def reset(self, num_envs: int, info: Mapping[str, Any] | None = None) -> None:
+        """Record N; zero the observed integrals (``model.json``'s ``augment``) if any."""
+        super().reset(num_envs, info)
+        if self.integrator is not None:
+            self.integrator.reset(num_envs)
 
     def act(self, observation: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
-        """(N, A) actions in [-1, 1] for raw (N, D) observations (``columns`` of them, if set)."""
+        """(N, A) actions in [-1, 1] for raw (N, D) observations.
+
+        Only ``columns`` of them if set; the integral block appended when the model was trained
+        with one.
+        """
         obs = np.asarray(observation, dtype=np.float32)
         if self.columns is not None:
             obs = obs[:, self.columns]
+        if self.integrator is not None:
+            obs = self.integrator.update(obs)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs)
         return super().act(obs, info)
@@ -123,11 +136,15 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
             normalizer = pickle.load(stream)  # a VecNormalize without its venv
         normalizer.training = False
     columns = None
+    integrator = None
     if env is not None:
         columns = _model_columns(path, env)
         obs_shape = tuple(env.single_observation_space.shape)
         if columns is not None:
             obs_shape = (columns.size,)
+        integrator = _model_integrator(path, env)
+        if integrator is not None:
+            obs_shape = (obs_shape[0] + integrator.size,)
         act_shape = tuple(env.single_action_space.shape)
         if tuple(model.observation_space.shape) != obs_shape:
             raise ValueError(
@@ -138,7 +155,38 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
             raise ValueError(
                 f"{path}: the model acts {model.action_space.shape}, the env {act_shape}"
             )
-    return NormalizedPolicy(model, normalizer, columns=columns)
+    return NormalizedPolicy(model, normalizer, columns=columns, integrator=integrator)
+
+
+def _model_integrator(path: Path, env: Any) -> Any | None:
+    """The ``Integrator`` of a model trained with ``augment`` (None without), on its own fields.
+
+    Raises:
+        ValueError: For a malformed ``augment`` record or a field the model does not observe.
+    """
+    from tvc_gym.training.augment import IntegralSpec, Integrator
+
+    meta = path.with_name(METADATA_FILE)
+    data = json.loads(meta.read_text()) if meta.is_file() else {}
+    try:
+        spec = IntegralSpec.from_json(data.get("augment"))
+    except ValueError as exc:
+        raise ValueError(f"{meta}: {exc}") from None
+    if spec is None:
+        return None
+    layout = getattr(env, "unwrapped", env).observation_layout
+    record = data.get("observation")
+    fields = list(record["fields"]) if record else list(layout.names)
+    sizes = {name: sl.stop - sl.start for name, sl in layout.slices.items()}
+    offsets, start = {}, 0
+    for name in fields:
+        offsets[name] = start
+        start += sizes[name]
+    missing = [f for f in spec.fields if f not in offsets]
+    if missing:
+        raise ValueError(f"{meta}: augment.integral.fields {missing} are not among {fields}")
+    columns = np.concatenate([np.arange(offsets[f], offsets[f] + sizes[f]) for f in spec.fields])
+    return Integrator(spec, columns)
 
 
 def _model_columns(path: Path, env: Any) -> np.ndarray | None:

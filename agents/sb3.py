@@ -21,6 +21,7 @@ plus the keys named in ``info_keys`` for every env.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -52,6 +53,7 @@ class Sb3VecEnv(VecEnv):
             )
         self.venv = venv
         self.info_keys = tuple(info_keys)
+        self.step_seconds = 0.0  # wall-clock spent in step_wait (training's time split)
         self._actions: np.ndarray | None = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self.reset_infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
@@ -73,6 +75,7 @@ class Sb3VecEnv(VecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         """Step the vector env; convert to SB3's (obs, rewards, dones, infos)."""
+        started = time.perf_counter()
         obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
         dones = terminated | truncated
         out = self._per_env(infos, dones)
@@ -81,6 +84,7 @@ class Sb3VecEnv(VecEnv):
             for i in np.flatnonzero(dones):
                 out[i]["terminal_observation"] = final_obs[i]
                 out[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        self.step_seconds += time.perf_counter() - started
         return obs, rewards.astype(np.float32), dones, out
 
     def _per_env(self, infos: dict[str, Any], dones: np.ndarray) -> list[dict[str, Any]]:

@@ -33,6 +33,7 @@ __all__ = [
     "CheckpointCallback",
     "EvaluationCallback",
     "ProgressCallback",
+    "TimingCallback",
     "is_better",
     "observation_metadata",
     "save_model_dir",
@@ -101,16 +102,21 @@ def is_better(
 class _FrozenNormalizedPolicy:
     """The training model behind a snapshot of the observation normalization (evaluation)."""
 
-    def __init__(self, model: Any, normalizer: Any | None) -> None:
+    def __init__(self, model: Any, normalizer: Any | None, integrator: Any | None = None) -> None:
         self.model = model
         self.normalizer = normalizer
+        self.integrator = integrator
 
     def reset(self, num_envs: int, info: Any = None) -> None:
-        """Stateless."""
+        """Zero the integrals (if augmented); otherwise stateless."""
+        if self.integrator is not None:
+            self.integrator.reset(num_envs)
 
     def act(self, observation: np.ndarray, info: Any = None) -> np.ndarray:
         """Deterministic actions for raw observations."""
         obs = np.asarray(observation, dtype=np.float32)
+        if self.integrator is not None:
+            obs = self.integrator.update(obs)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs)
         action, _ = self.model.predict(obs, deterministic=True)
@@ -134,6 +140,8 @@ class EvaluationCallback(BaseCallback):
         start_wall_s: Wall-clock of earlier sessions (resume).
         best_by: ``"failure_rate"`` (fewest failures, then return) or ``"return"``.
         best_failure_rate: Failure rate of the best model so far (resume).
+        augment: The recipe's ``IntegralSpec`` (``tvc_gym.training.augment``) or None; recorded
+            in ``model.json`` and applied to the evaluation's observations.
     """
 
     def __init__(
@@ -141,6 +149,7 @@ class EvaluationCallback(BaseCallback):
         env_id: str, record_every: int = 0, record_episodes: int = 1,
         best_return: float = -np.inf, evaluations: int = 0, start_wall_s: float = 0.0,
         best_by: str = "failure_rate", best_failure_rate: float = np.inf,
+        augment: Any | None = None,
     ) -> None:  # fmt: skip
         if best_by not in ("failure_rate", "return"):
             raise ValueError(f"best_by must be 'failure_rate' or 'return', got {best_by!r}")
@@ -152,6 +161,8 @@ class EvaluationCallback(BaseCallback):
         self.algorithm = algorithm
         self.env_id = env_id
         self.observation = observation_metadata(eval_env)
+        self.augment = augment
+        self.meta_extra = {"augment": augment.to_json()} if augment is not None else {}
         self.record_every = int(record_every)
         self.record_episodes = int(record_episodes)
         self.best_return = float(best_return)
@@ -179,9 +190,22 @@ class EvaluationCallback(BaseCallback):
 
     def evaluate(self) -> dict[str, float]:
         """Run the evaluation now; returns the row written to ``metrics.csv``."""
+        started = time.perf_counter()
+        try:
+            return self._evaluate()
+        finally:
+            self.seconds = getattr(self, "seconds", 0.0) + time.perf_counter() - started
+
+    def _evaluate(self) -> dict[str, float]:
         venv = self.model.get_env()
         stats = _Stats(venv) if hasattr(venv, "obs_rms") else None
-        agent = _FrozenNormalizedPolicy(self.model, stats)
+        integrator = None
+        if self.augment is not None:
+            from tvc_gym.training.augment import Integrator, augment_columns
+
+            layout = getattr(self.eval_env, "unwrapped", self.eval_env).observation_layout
+            integrator = Integrator(self.augment, augment_columns(layout, self.augment.fields))
+        agent = _FrozenNormalizedPolicy(self.model, stats, integrator)
         hook = None
         self.evaluations += 1
         if self.record_every and self.evaluations % self.record_every == 0:
@@ -201,6 +225,7 @@ class EvaluationCallback(BaseCallback):
             save_model_dir(
                 self.run_dir / "best", self.model, self.algorithm, self.env_id,
                 self.observation, eval_return_mean=mean_return, eval_failure_rate=failure_rate,
+                **self.meta_extra,
             )  # fmt: skip
         if hook is not None:
             from tvc_gym.benchmark.recording import save_recordings
@@ -238,6 +263,65 @@ class EvaluationCallback(BaseCallback):
             if new:
                 writer.writeheader()
             writer.writerow(row)
+
+
+class TimingCallback(BaseCallback):
+    """Where a run's wall-clock goes: rollouts (env + policy inference) and the learner.
+
+    ``split()`` gives seconds in rollouts, in the env's ``step_wait`` (``agents.sb3.Sb3VecEnv``
+    counts it), policy inference and the rest of the rollout loop (the difference), evaluations,
+    and the learner (everything between rollouts less the evaluations).
+    """
+
+    def __init__(self, evaluation: EvaluationCallback | None = None) -> None:
+        super().__init__()
+        self.evaluation = evaluation
+        self.rollout_s = 0.0
+        self.between_s = 0.0
+        self._mark = 0.0
+        self._env_start = 0.0
+        self._eval_start = 0.0
+        self._base = None
+
+    def _sb3_env(self) -> Any:
+        venv = self.model.get_env()
+        while venv is not None and not hasattr(venv, "step_seconds"):
+            venv = getattr(venv, "venv", None)
+        return venv
+
+    def _on_training_start(self) -> None:
+        self._base = self._sb3_env()
+        self._env_start = self._base.step_seconds if self._base is not None else 0.0
+        self._eval_start = getattr(self.evaluation, "seconds", 0.0)
+        self._mark = time.perf_counter()
+
+    def _on_rollout_start(self) -> None:
+        now = time.perf_counter()
+        self.between_s += now - self._mark
+        self._mark = now
+
+    def _on_rollout_end(self) -> None:
+        now = time.perf_counter()
+        self.rollout_s += now - self._mark
+        self._mark = now
+
+    def _on_training_end(self) -> None:
+        self.between_s += time.perf_counter() - self._mark
+
+    def _on_step(self) -> bool:
+        return True
+
+    def split(self) -> dict[str, float]:
+        """Seconds: rollout (env, inference and loop), evaluation, learner."""
+        env = (self._base.step_seconds - self._env_start) if self._base is not None else 0.0
+        evaluation = getattr(self.evaluation, "seconds", 0.0) - self._eval_start
+        return {
+            "rollout_s": round(self.rollout_s - evaluation, 2),
+            "env_step_s": round(env, 2),
+            "policy_and_loop_s": round(self.rollout_s - evaluation - env, 2),
+            "evaluation_s": round(evaluation, 2),
+            "learner_s": round(self.between_s, 2),
+        }
 
 
 class _Stats:

@@ -20,6 +20,7 @@ from tvc_gym.config_yaml import ConfigError, load_yaml, validation_problems
 
 __all__ = [
     "ALGORITHMS",
+    "AugmentSection",
     "EnvSection",
     "EvaluationSection",
     "PPOParams",
@@ -134,6 +135,19 @@ ALGORITHMS: dict[str, type[_Frozen]] = {"ppo": PPOParams, "sac": SACParams, "td3
 """Algorithm name -> its hyperparameter model."""
 
 
+class AugmentSection(_Frozen):
+    """Policy-side observation augmentation (``tvc_gym.training.augment``).
+
+    The per-episode integral of observed fields, appended to the observation (empty
+    ``integral_fields``: off).
+    """
+
+    integral_fields: tuple[str, ...] = Field(
+        default=(), max_length=8, description="observation fields integrated (attitude_error_rad)"
+    )
+    integral_clip: Real = Field(default=0.5, gt=0.0, le=1000.0, description="[unit s] bound")
+
+
 class EvaluationSection(_Frozen):
     """Periodic evaluation on fixed seeds; the best model (``best_by``) is kept in ``best/``."""
 
@@ -171,6 +185,7 @@ class TrainConfig(_Frozen):
     env: EnvSection = EnvSection()
     normalize: NormalizeSection = NormalizeSection()
     policy: PolicySection = PolicySection()
+    augment: AugmentSection = AugmentSection()
     hyperparameters: dict[str, Any] = Field(
         default_factory=dict, json_schema_extra={"allowed": "the algorithm's hyperparameters"}
     )

@@ -46,18 +46,39 @@ def make_vector_env(config: TrainConfig, num_envs: int, evaluation: bool = False
     return gym.make_vec(config.env.id, num_envs=num_envs, **kwargs)
 
 
+def integral_spec(config: TrainConfig, env: Any):
+    """The recipe's ``IntegralSpec`` for ``env`` (None if ``augment.integral_fields`` is empty)."""
+    from tvc_gym.training.augment import IntegralSpec
+
+    aug = config.augment
+    if not aug.integral_fields:
+        return None
+    dt = float(getattr(env, "unwrapped", env).control_dt_s)
+    return IntegralSpec(fields=tuple(aug.integral_fields), clip=aug.integral_clip, dt=dt)
+
+
 def make_training_env(config: TrainConfig):
-    """``VecNormalize(VecMonitor(Sb3VecEnv(...)))`` seeded with ``config.seed``."""
+    """``VecNormalize(VecMonitor(Sb3VecEnv(...)))`` seeded with ``config.seed``.
+
+    With ``augment.integral_fields``, ``IntegralVecEnv`` sits between monitor and normalization.
+    """
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.sb3 import Sb3VecEnv
+    from tvc_gym.training.augment import IntegralVecEnv
 
-    venv = Sb3VecEnv(make_vector_env(config, config.env.num_envs))
+    env = make_vector_env(config, config.env.num_envs)
+    venv = Sb3VecEnv(env)
     venv.seed(config.seed)
     norm = config.normalize
     gamma = getattr(config.params, "gamma", 0.99)
+    monitored = VecMonitor(venv)
+    spec = integral_spec(config, env)
+    if spec is not None:
+        layout = getattr(env, "unwrapped", env).observation_layout
+        monitored = IntegralVecEnv(monitored, spec, layout)
     return VecNormalize(
-        VecMonitor(venv), norm_obs=norm.observations, norm_reward=norm.rewards,
+        monitored, norm_obs=norm.observations, norm_reward=norm.rewards,
         clip_obs=norm.clip_observations, clip_reward=norm.clip_rewards, gamma=gamma,
     )  # fmt: skip
 

@@ -34,11 +34,18 @@ from tvc_gym.training.callbacks import (
     CheckpointCallback,
     EvaluationCallback,
     ProgressCallback,
+    TimingCallback,
     latest_checkpoint,
     save_model_dir,
 )
 from tvc_gym.training.config import TrainConfig, load_train_config
-from tvc_gym.training.factory import load_model, make_model, make_training_env, make_vector_env
+from tvc_gym.training.factory import (
+    integral_spec,
+    load_model,
+    make_model,
+    make_training_env,
+    make_vector_env,
+)
 
 __all__ = ["TENSORBOARD_MESSAGE", "package_versions", "resume", "tensorboard_available", "train"]
 
@@ -102,6 +109,7 @@ def _run(
         best_return=state.get("best_return", float("-inf")),
         evaluations=state.get("evaluations", 0), start_wall_s=state.get("wall_s", 0.0),
         best_by=ev.best_by, best_failure_rate=state.get("best_failure_rate", float("inf")),
+        augment=integral_spec(config, eval_env),
     )  # fmt: skip
     started = time.perf_counter()
 
@@ -115,7 +123,8 @@ def _run(
 
     ck = config.checkpoints
     checkpoint = CheckpointCallback(run_dir, ck.every_steps, ck.keep, ck.replay_buffer, counters)
-    callbacks = [evaluation, checkpoint]
+    timing = TimingCallback(evaluation)
+    callbacks = [evaluation, checkpoint, timing]
     if progress:
         callbacks.append(ProgressCallback(config.total_steps, evaluation))
     remaining = config.total_steps - model.num_timesteps
@@ -138,14 +147,20 @@ def _run(
         and (not evaluation.last or evaluation.last["timesteps"] != model.num_timesteps)
     ):
         evaluation.evaluate()  # a final evaluation, so best/ and metrics.csv see the end
+    extra = evaluation.meta_extra
     save_model_dir(
-        run_dir / "final", model, config.algorithm, config.env.id, evaluation.observation
+        run_dir / "final", model, config.algorithm, config.env.id, evaluation.observation, **extra
     )
     checkpoint.model = model
     checkpoint.save("final")
     if not (run_dir / "best" / "model.zip").is_file():
         save_model_dir(
-            run_dir / "best", model, config.algorithm, config.env.id, evaluation.observation
+            run_dir / "best",
+            model,
+            config.algorithm,
+            config.env.id,
+            evaluation.observation,
+            **extra,
         )
     done = model.num_timesteps - steps_before
     summary = {
@@ -153,6 +168,7 @@ def _run(
         "wall_s_this_session": round(wall, 1),
         "wall_s_total": round(state.get("wall_s", 0.0) + wall, 1),
         "steps_per_s_this_session": round(done / max(wall, 1e-9), 1),
+        "time_split_s": timing.split(),
         "best_eval_return": evaluation.best_return,
         "best_eval_failure_rate": evaluation.best_failure_rate,
         "last_evaluation": evaluation.last,
