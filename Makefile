@@ -22,9 +22,12 @@ test: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/python scripts/evaluate.py --suite configs/benchmark/default.yaml \
-		--agents pid lqr ppo=models/ppo_attitude/model.zip \
+		--agents pid lqr zero ppo=models/ppo_attitude_track/model.zip \
 		--json results/benchmark.json --csv results/benchmark.csv --plots results/plots \
 		--rerun results/benchmark.rrd
+	$(BIN)/python scripts/evaluate.py --suite configs/benchmark/hover.yaml \
+		--agents pid lqr zero ppo_hover=models/ppo_hover_track/model.zip \
+		--json results/hover.json --csv results/hover.csv --plots results/plots_hover
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -212,6 +212,10 @@ class RewardConfig(_Frozen):
     attitude: Weight
     attitude_scale_deg: Real = Field(gt=0.0, le=180.0)
     attitude_axis_weights: tuple[Weight, Weight, Weight]
+    attitude_exponent: Real = Field(
+        default=2.0, ge=0.5, le=4.0,
+        description="p in q = (sum c_k e_k^2 / s^2)^(p/2); 2: Gaussian (default), 1: Laplacian",
+    )  # fmt: skip
     rate: Weight
     rate_scale_deg_s: Real = Field(gt=0.0, le=3600.0)
     airspeed: Weight

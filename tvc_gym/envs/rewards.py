@@ -9,8 +9,10 @@ reproduces it bit for bit). With weights w and scales s from ``RewardConfig``:
   lies in [-w, 0] and, with the shipped weights, a step's reward is never below what ending the
   episode would give (no incentive to crash):
 
-  - ``attitude``: q = sum_k c_k e_k^2 / s^2, e the true attitude error rotation vector, c the
-    per-axis weights;
+  - ``attitude``: q = (sum_k c_k e_k^2 / s^2)^(p / 2), e the true attitude error rotation
+    vector, c the per-axis weights, p the ``attitude_exponent`` (2, the default: the Gaussian
+    form; 1: ``-w (1 - exp(-|e|_c / s))``, whose slope at zero error does not vanish, so small
+    errors are still paid for: an opt-in for tracking recipes);
   - ``rate``: q = |omega|^2 / s^2;
   - ``airspeed``: q = (V - V_target)^2 / s^2;  ``altitude``: q = (h - h_target)^2 / s^2;
   - ``position``: q = |p - p_target|^2 / s^2;  ``velocity``: q = |v_ned|^2 / s^2;
@@ -56,7 +58,8 @@ W_AIRSPEED_SCALE = NUM_TERMS + 5
 W_ALTITUDE_SCALE = NUM_TERMS + 6
 W_POSITION_SCALE = NUM_TERMS + 7
 W_VELOCITY_SCALE = NUM_TERMS + 8
-NW = NUM_TERMS + 9
+W_ATTITUDE_EXPONENT = NUM_TERMS + 9
+NW = NUM_TERMS + 10
 
 
 def weights_vector(reward) -> np.ndarray:
@@ -71,6 +74,7 @@ def weights_vector(reward) -> np.ndarray:
     v[W_ALTITUDE_SCALE] = reward.altitude_scale_m
     v[W_POSITION_SCALE] = reward.position_scale_m
     v[W_VELOCITY_SCALE] = reward.velocity_scale_m_s
+    v[W_ATTITUDE_EXPONENT] = reward.attitude_exponent
     return v
 
 
@@ -121,7 +125,10 @@ def reward_terms(
         weighted = 0.0
         for k in range(3):
             weighted += weights[W_AXIS + k] * error[k] * error[k]
-        terms[RW_ATTITUDE] = _cost(weights[RW_ATTITUDE], weighted / weights[W_ATTITUDE_SCALE] ** 2)
+        q = weighted / weights[W_ATTITUDE_SCALE] ** 2
+        if weights[W_ATTITUDE_EXPONENT] != 2.0:  # opt-in; the default (2) computes as before
+            q = q ** (0.5 * weights[W_ATTITUDE_EXPONENT])
+        terms[RW_ATTITUDE] = _cost(weights[RW_ATTITUDE], q)
         terms[RW_RATE] = _cost(
             weights[RW_RATE], _sq3(omega[0], omega[1], omega[2]) / weights[W_RATE_SCALE] ** 2
         )

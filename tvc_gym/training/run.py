@@ -112,6 +112,7 @@ def _run(
         augment=integral_spec(config, eval_env),
     )  # fmt: skip
     started = time.perf_counter()
+    cpu_started = time.process_time()
 
     def counters() -> dict[str, Any]:
         return {
@@ -168,6 +169,7 @@ def _run(
         "wall_s_this_session": round(wall, 1),
         "wall_s_total": round(state.get("wall_s", 0.0) + wall, 1),
         "steps_per_s_this_session": round(done / max(wall, 1e-9), 1),
+        "cpu_s_this_session": round(time.process_time() - cpu_started, 1),
         "time_split_s": timing.split(),
         "best_eval_return": evaluation.best_return,
         "best_eval_failure_rate": evaluation.best_failure_rate,
