@@ -83,6 +83,11 @@ def test_augmented_run_trains_saves_reloads_and_flies(tmp_path):
     path.write_text(yaml.safe_dump(recipe))
     out = tmp_path / "run"
     assert train(["--config", str(path), "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    split = summary["time_split_s"]  # where the wall-clock went
+    assert split["learner_s"] > 0 and split["env_step_s"] > 0 and split["evaluation_s"] > 0
+    assert split["rollout_s"] >= split["env_step_s"]
+    assert summary["cpu_s_this_session"] > 0
     meta = json.loads((out / "best" / "model.json").read_text())
     assert meta["augment"]["integral"]["fields"] == ["attitude_error_rad"]
     assert meta["observation_shape"] == [19 + 3]

@@ -21,6 +21,7 @@ from tvc_gym.config_yaml import ConfigError, load_yaml, validation_problems
 __all__ = [
     "ALGORITHMS",
     "AugmentSection",
+    "CurriculumSection",
     "EnvSection",
     "EvaluationSection",
     "PPOParams",
@@ -148,6 +149,17 @@ class AugmentSection(_Frozen):
     integral_clip: Real = Field(default=0.5, gt=0.0, le=1000.0, description="[unit s] bound")
 
 
+class CurriculumSection(_Frozen):
+    """Reward curriculum (``tvc_gym.training.curriculum``).
+
+    The training env's attitude scale narrows linearly from ``attitude_scale_start_deg`` to the
+    recipe's ``reward.attitude_scale_deg`` over ``steps`` env steps (0: off).
+    """
+
+    attitude_scale_start_deg: Real = Field(default=20.0, gt=0.0, le=180.0)
+    steps: Int = Field(default=0, ge=0, le=10_000_000_000, description="0: off")
+
+
 class EvaluationSection(_Frozen):
     """Periodic evaluation on fixed seeds; the best model (``best_by``) is kept in ``best/``."""
 
@@ -186,6 +198,7 @@ class TrainConfig(_Frozen):
     normalize: NormalizeSection = NormalizeSection()
     policy: PolicySection = PolicySection()
     augment: AugmentSection = AugmentSection()
+    curriculum: CurriculumSection = CurriculumSection()
     hyperparameters: dict[str, Any] = Field(
         default_factory=dict, json_schema_extra={"allowed": "the algorithm's hyperparameters"}
     )

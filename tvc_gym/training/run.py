@@ -126,6 +126,11 @@ def _run(
     checkpoint = CheckpointCallback(run_dir, ck.every_steps, ck.keep, ck.replay_buffer, counters)
     timing = TimingCallback(evaluation)
     callbacks = [evaluation, checkpoint, timing]
+    if config.curriculum.steps > 0:
+        from tvc_gym.training.curriculum import RewardCurriculum
+
+        cur = config.curriculum
+        callbacks.insert(0, RewardCurriculum(cur.attitude_scale_start_deg, cur.steps))
     if progress:
         callbacks.append(ProgressCallback(config.total_steps, evaluation))
     remaining = config.total_steps - model.num_timesteps
