@@ -1,5 +1,5 @@
 # PPO attitude tracking (TvcGym/AttitudeTracking-v0), the recipe behind models/ppo_attitude_track/
-# (issue 22: a policy that tracks the references, not only stabilises, trained in under a minute).
+# (issue 22: a policy that tracks the references, not only stabilises).
 # python scripts/train.py --config configs/train/ppo_track.yaml [--seed S]
 # Keys and defaults: docs/training.md (tvc_gym/training/config.py); unknown keys are errors.
 # Against configs/train/ppo_attitude.yaml (docs/training.md section 6 has the experiments):
@@ -10,14 +10,17 @@
 # - augment: the policy also observes the per-episode integral of its observed attitude error
 #   (tvc_gym/training/augment.py; recorded in model.json, applied by agents.policy.load_policy):
 #   integral action against the randomized vehicles' trim offsets;
-# - 512 rows x 16 steps per rollout (8192, as before), 5 epochs (was 10), lr 5e-4,
-#   log_std_init -1.5, gamma 0.99 (0.995 gave rise times of ~3 s), lambda 0.95.
+# - 256 rows x 32 steps per rollout (8192, as before; 512 x 16 left 2 of 3 seeds stuck),
+#   5 epochs (was 10), lr 5e-4,
+#   log_std_init -1.5, gamma 0.99 (0.995 gave rise times of ~3 s), lambda 0.95;
+# - 6 M env steps: at 3 M (50-120 s here, depending on the other jobs) one or two of three seeds
+#   had not converged (docs/training.md section 6.3); 6 M takes ~2-4 min on this machine.
 algorithm: ppo
-total_steps: 3000000
+total_steps: 6000000
 seed: 0
 env:
   id: TvcGym/AttitudeTracking-v0
-  num_envs: 512
+  num_envs: 256
   overrides:
     randomization: eval
     reward: {attitude: 1.0, attitude_scale_deg: 5.0, attitude_axis_weights: [0.25, 1.0, 1.0], effort: 0.05}
@@ -26,7 +29,7 @@ policy: {net_arch: [64, 64], activation: tanh, log_std_init: -1.5}
 augment: {integral_fields: [attitude_error_rad], integral_clip: 0.3}
 hyperparameters:
   learning_rate: 5.0e-4
-  n_steps: 16           # x 512 envs = 8192 steps per update
+  n_steps: 32           # x 256 envs = 8192 steps per update
   batch_size: 2048
   n_epochs: 5
   gamma: 0.99

@@ -90,6 +90,8 @@ def test_augmented_run_trains_saves_reloads_and_flies(tmp_path):
     assert summary["cpu_s_this_session"] > 0
     meta = json.loads((out / "best" / "model.json").read_text())
     assert meta["augment"]["integral"]["fields"] == ["attitude_error_rad"]
+    assert meta["library"] == "stable-baselines3" and meta["normalization"]["observations"]
+    assert meta["observation"]["source"] == "estimated"
     assert meta["observation_shape"] == [19 + 3]
 
     from agents.policy import load_policy

@@ -70,11 +70,18 @@ def save_model_dir(
     directory.mkdir(parents=True, exist_ok=True)
     model.save(directory / "model.zip")
     venv = model.get_env()
-    if venv is not None and hasattr(venv, "obs_rms"):
+    normalized = venv is not None and hasattr(venv, "obs_rms")
+    if normalized:
         venv.save(str(directory / "vecnormalize.pkl"))
     meta = {
-        "algorithm": algorithm, "env": env_id, "timesteps": int(model.num_timesteps),
-        "observation_shape": list(model.observation_space.shape), **extra,
+        "algorithm": algorithm, "library": "stable-baselines3", "env": env_id,
+        "timesteps": int(model.num_timesteps),
+        "observation_shape": list(model.observation_space.shape),
+        "normalization": {
+            "file": "vecnormalize.pkl" if normalized else None,
+            "observations": bool(normalized and getattr(venv, "norm_obs", False)),
+        },
+        **extra,
     }  # fmt: skip
     if observation is not None:
         meta["observation"] = observation
