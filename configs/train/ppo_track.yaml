@@ -11,7 +11,7 @@
 #   (tvc_gym/training/augment.py; recorded in model.json, applied by agents.policy.load_policy):
 #   integral action against the randomized vehicles' trim offsets;
 # - 256 rows x 32 steps per rollout (8192, as before; 512 x 16 left 2 of 3 seeds stuck),
-#   5 epochs (was 10), lr 5e-4,
+#   5 epochs (was 10), lr 5e-4 decaying linearly to 0,
 #   log_std_init -1.5, gamma 0.99 (0.995 gave rise times of ~3 s), lambda 0.95;
 # - 6 M env steps: at 3 M (50-120 s here, depending on the other jobs) one or two of three seeds
 #   had not converged (docs/training.md section 6.3); 6 M takes ~2-4 min on this machine.
@@ -29,6 +29,7 @@ policy: {net_arch: [64, 64], activation: tanh, log_std_init: -1.5}
 augment: {integral_fields: [attitude_error_rad], integral_clip: 0.3}
 hyperparameters:
   learning_rate: 5.0e-4
+  learning_rate_schedule: linear  # to 0 at 6 M: a constant rate drifted off after 4 M
   n_steps: 32           # x 256 envs = 8192 steps per update
   batch_size: 2048
   n_epochs: 5

@@ -75,7 +75,8 @@ def test_augmented_run_trains_saves_reloads_and_flies(tmp_path):
         "env": {"id": "TvcGym/AttitudeTracking-v0", "num_envs": 8},
         "policy": {"net_arch": [16]},
         "augment": {"integral_fields": ["attitude_error_rad"], "integral_clip": 0.2},
-        "hyperparameters": {"n_steps": 64, "batch_size": 256, "n_epochs": 1},
+        "hyperparameters": {"n_steps": 64, "batch_size": 256, "n_epochs": 1,
+                            "learning_rate_schedule": "linear"},
         "evaluation": {"every_steps": 512, "episodes": 2, "seed": 9},
         "checkpoints": {"every_steps": 0},
     }  # fmt: skip

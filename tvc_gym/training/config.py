@@ -75,6 +75,9 @@ class PPOParams(_Frozen):
     """``stable_baselines3.PPO`` hyperparameters (SB3 names and meanings)."""
 
     learning_rate: Real = Field(default=3e-4, gt=0.0, le=1.0)
+    learning_rate_schedule: Literal["constant", "linear"] = Field(
+        default="constant", description="linear: learning_rate decays linearly to 0 at the end"
+    )
     n_steps: Int = Field(default=256, ge=2, le=100000, description="rollout steps per env")
     batch_size: Int = Field(default=1024, ge=2, le=1_000_000)
     n_epochs: Int = Field(default=10, ge=1, le=100)

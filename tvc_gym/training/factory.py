@@ -86,6 +86,19 @@ def make_training_env(config: TrainConfig):
 _ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 
 
+class _linear:
+    """SB3 schedule ``progress_remaining -> rate * progress_remaining`` (1 at start, 0 at end).
+
+    A class, not a closure, so a saved model's schedule pickles and reloads.
+    """
+
+    def __init__(self, rate: float) -> None:
+        self.rate = float(rate)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.rate * progress_remaining
+
+
 def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = None) -> Any:
     """A fresh SB3 model of ``config.algorithm`` on ``venv``."""
     import torch
@@ -95,6 +108,8 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
     from tvc_gym.training.smooth_sac import SmoothSAC
 
     params = config.params.model_dump()
+    if params.pop("learning_rate_schedule", "constant") == "linear":
+        params["learning_rate"] = _linear(params["learning_rate"])
     policy = config.policy
     activation = getattr(torch.nn, _ACTIVATIONS[policy.activation])
     common = {
