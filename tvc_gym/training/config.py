@@ -20,6 +20,8 @@ from tvc_gym.config.reading import load_yaml
 
 __all__ = [
     "ALGORITHMS",
+    "AugmentSection",
+    "CurriculumSection",
     "EnvSection",
     "EvaluationSection",
     "PPOParams",
@@ -70,6 +72,9 @@ class PPOParams(FrozenModel):
     """``stable_baselines3.PPO`` hyperparameters (SB3 names and meanings)."""
 
     learning_rate: Real = Field(default=3e-4, gt=0.0, le=1.0)
+    learning_rate_schedule: Literal["constant", "linear"] = Field(
+        default="constant", description="linear: learning_rate decays linearly to 0 at the end"
+    )
     n_steps: Int = Field(default=256, ge=2, le=100000, description="rollout steps per env")
     batch_size: Int = Field(default=1024, ge=2, le=1_000_000)
     n_epochs: Int = Field(default=10, ge=1, le=100)
@@ -131,6 +136,30 @@ ALGORITHMS: dict[str, type[FrozenModel]] = {"ppo": PPOParams, "sac": SACParams, 
 """Algorithm name -> its hyperparameter model."""
 
 
+class AugmentSection(FrozenModel):
+    """Policy-side observation augmentation (``tvc_gym.training.augment``).
+
+    The per-episode integral of observed fields, appended to the observation (empty
+    ``integral_fields``: off).
+    """
+
+    integral_fields: tuple[str, ...] = Field(
+        default=(), max_length=8, description="observation fields integrated (attitude_error_rad)"
+    )
+    integral_clip: Real = Field(default=0.5, gt=0.0, le=1000.0, description="[unit s] bound")
+
+
+class CurriculumSection(FrozenModel):
+    """Reward curriculum (``tvc_gym.training.curriculum``).
+
+    The training env's attitude scale narrows linearly from ``attitude_scale_start_deg`` to the
+    recipe's ``reward.attitude_scale_deg`` over ``steps`` env steps (0: off).
+    """
+
+    attitude_scale_start_deg: Real = Field(default=20.0, gt=0.0, le=180.0)
+    steps: Int = Field(default=0, ge=0, le=10_000_000_000, description="0: off")
+
+
 class EvaluationSection(FrozenModel):
     """Periodic evaluation on fixed seeds; the best model (``best_by``) is kept in ``best/``."""
 
@@ -168,6 +197,8 @@ class TrainConfig(FrozenModel):
     env: EnvSection = EnvSection()
     normalize: NormalizeSection = NormalizeSection()
     policy: PolicySection = PolicySection()
+    augment: AugmentSection = AugmentSection()
+    curriculum: CurriculumSection = CurriculumSection()
     hyperparameters: dict[str, Any] = Field(
         default_factory=dict, json_schema_extra={"allowed": "the algorithm's hyperparameters"}
     )
