@@ -1,10 +1,10 @@
 """The fused env step equals the composition of the standalone objects, bit for bit.
 
-``step_kernel.engine_step`` runs actions, wind, physics, sensors, AHRS and observation in one
+``engine_step.engine_step`` runs actions, wind, physics, sensors, AHRS and observation in one
 compiled call. The reference here composes the public pieces one after the other, as a user of
 the physics package would: ``actions.map_actions``, ``Simulator.step`` (which advances its
 ``WindField``), ``Simulator.outputs``, ``SensorSuite.measure``, ``AttitudeEstimator.update`` and
-``kernels.observe_rows``. Two engines built from the same configuration and seeds, one stepped
+``observe.observe_rows``. Two engines built from the same configuration and seeds, one stepped
 each way, must agree exactly: observations, rewards, termination codes, true states.
 """
 

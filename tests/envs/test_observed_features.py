@@ -1,7 +1,7 @@
 """Optional observation features are computed when (and only because) a column reads them.
 
 The engine skips the Euler angles, alpha and beta unless the observation layout asks for them
-(``kernels.settings_vector``); asked for, they must equal an independent computation from the
+(``observe.settings_vector``); asked for, they must equal an independent computation from the
 true state: scipy's ZYX Euler angles of the attitude quaternion, ``alpha = atan2(w, u)`` and
 ``beta = asin(v / V)`` of the body velocity (still air: air-relative = ground velocity).
 """

@@ -9,8 +9,6 @@ import numpy as np
 import pytest
 
 import tvc_gym  # noqa: F401  (registers the ids)
-from tvc_gym.envs import kernels as kn
-from tvc_gym.envs import rewards as rw
 from tvc_gym.training.curriculum import RewardCurriculum, scheduled_scale_deg
 
 
@@ -36,15 +34,16 @@ def test_curriculum_changes_the_training_reward():
     curriculum = RewardCurriculum(20.0, steps=1024)
     model.learn(256, callback=curriculum)
     assert curriculum.end_deg == 5.0  # the env's own scale
-    settings = env.unwrapped.engine._settings
-    index = kn.E_WEIGHTS + rw.W_ATTITUDE_SCALE
+    engine = env.unwrapped.engine
     expected = scheduled_scale_deg(128, 20.0, 5.0, 1024)  # set at the last rollout's start
-    assert settings[index] == pytest.approx(math.radians(expected))
+    assert engine.attitude_reward_scale_rad() == pytest.approx(math.radians(expected))
     # the compiled step reads it: a broad scale costs less for the same state
     env.reset(seed=3)
     _, _, _, _, broad = env.step(np.zeros((4, 4), np.float32))
-    settings[index] = math.radians(5.0)
+    engine.set_attitude_reward_scale(math.radians(5.0))
     env.reset(seed=3)
     _, _, _, _, sharp = env.step(np.zeros((4, 4), np.float32))
     assert np.all(sharp["reward_attitude"] < broad["reward_attitude"])
+    with pytest.raises(ValueError, match="attitude reward scale"):
+        engine.set_attitude_reward_scale(0.0)
     venv.close()

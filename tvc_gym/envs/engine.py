@@ -1,19 +1,20 @@
 """The batched engine shared by the single env (N = 1) and the vector env.
 
 ``Engine`` owns the simulator, the measurement source and every per-vehicle array; a control step
-is one compiled call, ``step_kernel.engine_step`` on a ``workspace`` handle of all of them
+is one compiled call, ``engine_step.engine_step`` on a ``workspace`` handle of all of them
 (actions, wind, physics, sensors, AHRS, observation, reward, termination). Resets work on any
 subset of rows, so the vector env autoresets finished vehicles without touching the others.
 
 Seeding (ARCHITECTURE section 5): ``seed(rows, seeds)`` turns each seed into a vehicle's
 *episode stream* (``rng.seed_streams(seed, "episodes")``). Every reset of a row draws
-``kernels.EPISODE_WORDS`` from it: independent stream seeds for the start state, the parameters,
+``observe.EPISODE_WORDS`` from it: independent stream seeds for the start state, the parameters,
 the reference, the wind and the sensors of that episode. A row's episodes depend only on its
 seed, so the vector env with seeds [s0..sN-1] equals N single envs with those seeds bit for bit.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
@@ -29,7 +30,7 @@ from tvc_gym.envs import workspace
 from tvc_gym.envs.config import EnvConfig, default_fields
 from tvc_gym.envs.engine_step import OK, engine_step, reset_observation, set_outputs
 from tvc_gym.envs.layout import ACTION_NAMES, F_PREV_ACTION, NUM_MEASURED, ObservationLayout
-from tvc_gym.envs.rewards import NUM_TERMS, weights_vector
+from tvc_gym.envs.rewards import NUM_TERMS, W_ATTITUDE_SCALE, weights_vector
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.sources import MeasurementSource
 from tvc_gym.envs.starts import cached_vehicle, start_points
@@ -434,3 +435,17 @@ class Engine:
     def time_s(self) -> np.ndarray:
         """(N,) episode time of each row [s]."""
         return self.steps * self.control_dt_s
+
+    def attitude_reward_scale_rad(self) -> float:
+        """The attitude reward term's scale s [rad] the compiled step uses now."""
+        return float(self._settings[kn.E_WEIGHTS + W_ATTITUDE_SCALE])
+
+    def set_attitude_reward_scale(self, scale_rad: float) -> None:
+        """Change the attitude reward term's scale s [rad] from the next step on (a curriculum).
+
+        The compiled step reads it from the engine's settings vector, so no rebuild is needed;
+        every other reward weight stays as configured.
+        """
+        if not (math.isfinite(scale_rad) and scale_rad > 0.0):
+            raise ValueError(f"attitude reward scale must be finite and > 0 rad, got {scale_rad}")
+        self._settings[kn.E_WEIGHTS + W_ATTITUDE_SCALE] = scale_rad

@@ -3,7 +3,7 @@
 ``engine_step(ws, actions)`` runs, on the arrays of one ``workspace`` handle, exactly what the
 standalone objects do one after the other (``map_actions``, ``WindField.advance``,
 ``Simulator.step``, the IMU inputs of ``Simulator.outputs``, ``SensorSuite.measure``,
-``AttitudeEstimator.update``, ``kernels.observe_rows``), calling the same per-vehicle kernels, so
+``AttitudeEstimator.update``, ``observe.observe_rows``), calling the same per-vehicle kernels, so
 the env equals the composition of the standalone physics bit for bit (tested).
 
 After the action map, every stage runs vehicle by vehicle (``_vehicles``): one vehicle's wind,
@@ -212,7 +212,7 @@ def set_outputs(ws, copy_out, obs, reward, terms, state, code, truncated):
 
 @jit
 def reset_observation(ws, rows):
-    """The observation of freshly reset ``rows`` (``kernels.observe_rows`` in reset mode).
+    """The observation of freshly reset ``rows`` (``observe.observe_rows`` in reset mode).
 
     Sensor sources first take the first sensor sample of each reset row at its start state
     (t = 0; the others' sensors are not advanced) and, for ``estimated``, the AHRS (aligned at the

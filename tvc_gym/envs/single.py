@@ -1,4 +1,4 @@
-"""``TvcEnv``: the TVC-AV as a ``gymnasium.Env``, the N = 1 case of ``core.Engine``.
+"""``TvcEnv``: the TVC-AV as a ``gymnasium.Env``, the N = 1 case of ``engine.Engine``.
 
 >>> import gymnasium as gym, tvc_gym
 >>> env = gym.make("TvcGym/AttitudeTracking-v0")

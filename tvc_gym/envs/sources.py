@@ -1,7 +1,7 @@
 """Observation sources: what the flight computer measures, filled into the engine's array.
 
 ``MeasurementSource`` owns the sensors and the AHRS of a source and does their resets; the step
-runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_MEASURED``)
+runs them inside ``engine_step.engine_step``, which fills the (N, ``layout.NUM_MEASURED``)
 ``measured`` array:
 
 - ``true``: nothing to do; the kernel reads the true state (privileged).
@@ -12,7 +12,7 @@ runs them inside ``step_kernel.engine_step``, which fills the (N, ``layout.NUM_M
 At reset the sensors of the reset rows are powered on and take their first sample at the start
 state (t = 0), and the AHRS, aligned at the true start attitude as after a ground alignment, fuses
 it (with the gyros' true bias by default: ``observation.ahrs_alignment``): the reset observation is
-the first measurement (``step_kernel.reset_observation``); the other rows of a vector env are not
+the first measurement (``engine_step.reset_observation``); the other rows of a vector env are not
 advanced.
 """
 

@@ -63,25 +63,19 @@ class RewardCurriculum(BaseCallback):
         self.end_deg = end_deg
         self.steps = int(steps)
         self.scale_deg = float(start_deg)
-        self._settings = None
-        self._index = 0
+        self._engine = None
 
     def _on_training_start(self) -> None:
-        from tvc_gym.envs import kernels as kn
-        from tvc_gym.envs import rewards as rw
-
-        engine = _engine(self.model.get_env())
+        self._engine = _engine(self.model.get_env())
         if self.end_deg is None:
-            self.end_deg = float(engine.config.reward.attitude_scale_deg)
-        self._settings = engine._settings
-        self._index = kn.E_WEIGHTS + rw.W_ATTITUDE_SCALE
+            self.end_deg = float(self._engine.config.reward.attitude_scale_deg)
         self._apply()
 
     def _apply(self) -> None:
         self.scale_deg = scheduled_scale_deg(
             self.num_timesteps, self.start_deg, self.end_deg, self.steps
         )
-        self._settings[self._index] = math.radians(self.scale_deg)
+        self._engine.set_attitude_reward_scale(math.radians(self.scale_deg))
 
     def _on_rollout_start(self) -> None:
         self._apply()
