@@ -20,7 +20,11 @@ def commands(env, action):
     env.reset(seed=0)
     env.step(np.asarray(action, dtype=np.float32))
     engine = env.engine
-    return engine._commands[0].copy(), engine._center[0].copy(), engine.clipped[0].copy()
+    return (
+        engine.kernel_arrays()["commands"][0].copy(),
+        engine.kernel_arrays()["center"][0].copy(),
+        engine.clipped[0].copy(),
+    )
 
 
 def test_zero_action_is_the_trim_and_extremes_are_the_limits(tracking):

@@ -22,13 +22,14 @@ from tvc_gym.physics import state as sx
 
 
 def _composed_step(e: Engine, a: np.ndarray) -> None:
+    w = e.kernel_arrays()  # the engine's own arrays, by workspace field name
     bad = act.map_actions(
-        a, e._mode, e._center, e._low, e._high, e._roll_range, e.sim.params, e._commands,
-        e.clipped,
+        a, w["mode"], w["center"], w["low"], w["high"], w["roll_range"], e.sim.params,
+        w["commands"], e.clipped,
     )  # fmt: skip
     assert bad < 0
-    e.sim.step(e._commands)
-    m = e._measured
+    e.sim.step(w["commands"])
+    m = w["measured"]
     suite, estimator = e.source.suite, e.source.estimator
     if suite is not None:
         out = e.sim.outputs()
@@ -47,9 +48,9 @@ def _composed_step(e: Engine, a: np.ndarray) -> None:
             m[:, lay.M_Q : lay.M_Q + 4] = est.q_body_to_ned
             m[:, lay.M_OMEGA : lay.M_OMEGA + 3] = est.omega_body_rad_s
     kn.observe_rows(
-        e.rows, kn.MODE_STEP, e.sim.state, e.sim.wind_ned_m_s, m, e.clipped, e._previous,
-        e.reference, e.task, e.steps, e.sim.diverged, e._settings, e.layout.columns, e._bounds,
-        e._features, e._truth, e.obs, e.terms, e.reward, e.code, e.truncated,
+        e.rows, kn.MODE_STEP, e.sim.state, e.sim.wind_ned_m_s, m, e.clipped, w["previous"],
+        e.reference, e.task, e.steps, e.sim.diverged, w["settings"], e.layout.columns, w["bounds"],
+        w["features"], w["truth"], e.obs, e.terms, e.reward, e.code, e.truncated,
     )  # fmt: skip
 
 
@@ -94,7 +95,10 @@ def test_reset_observation_is_the_first_measurement():
     e = Engine(config, 3)
     e.seed(e.rows, [1, 2, 3])
     e.reset_rows(e.rows)
-    error = e._measured[:, lay.M_OMEGA : lay.M_OMEGA + 3] - e.sim.state[:, sx.OMEGA_BODY]
+    error = (
+        e.kernel_arrays()["measured"][:, lay.M_OMEGA : lay.M_OMEGA + 3]
+        - e.sim.state[:, sx.OMEGA_BODY]
+    )
     assert np.all(error != 0.0) and np.all(np.abs(error) < 0.01)
     clocks = e.source.suite.kernel_arrays().clock.copy()
     e.reset_rows(np.array([1]))
@@ -104,7 +108,7 @@ def test_reset_observation_is_the_first_measurement():
     e = Engine(config, 2)
     e.seed(e.rows, [5, 6])
     e.reset_rows(e.rows)
-    q_est = e._measured[:, lay.M_Q : lay.M_Q + 4]
+    q_est = e.kernel_arrays()["measured"][:, lay.M_Q : lay.M_Q + 4]
     q_true = e.sim.state[:, sx.Q_BODY_TO_NED]
     angle = 2.0 * np.degrees(np.arccos(np.minimum(1.0, np.abs(np.sum(q_est * q_true, axis=1)))))
     assert np.all(angle > 0.0) and np.all(angle < 0.5)

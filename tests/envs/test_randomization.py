@@ -10,7 +10,7 @@ from scipy import stats
 
 from tvc_gym.config.packing import pack_sensors
 from tvc_gym.config.randomization import INTENSITIES, TURBULENCE_MODELS, RandomizationConfig
-from tvc_gym.envs.engine import _uniform_rows
+from tvc_gym.envs.engine import uniform_rows
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.vector import TvcVectorEnv
 from tvc_gym.physics.actuators import servo_discretization
@@ -28,7 +28,7 @@ def nominal():
 
 def uniforms(k: int, width: int) -> np.ndarray:
     out = np.zeros((k, width))
-    _uniform_rows(seed_streams(list(range(k)), "test-randomization"), out)
+    uniform_rows(seed_streams(list(range(k)), "test-randomization"), out)
     return out
 
 

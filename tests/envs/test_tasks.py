@@ -64,12 +64,13 @@ def test_kind_frequencies_follow_the_weights():
         overrides={**TRUE, "task": {"reference": {"kinds": {"step": 1, "doublet": 2, "3211": 1}}}},
     )
     engine = env.engine
+    arrays = engine.kernel_arrays()
     k = 4000
     reference = np.zeros((k, 3, tk.NR))
     tk.sample_episode(
         np.arange(k), seed_streams(list(range(k)), "a"), seed_streams(list(range(k)), "b"),
-        engine._sampling,
-        engine._starts, engine._start_commands, np.zeros((k, sx.NX)), np.zeros((k, sx.NU)),
+        arrays["sampling"], arrays["starts"], arrays["start_commands"],
+        np.zeros((k, sx.NX)), np.zeros((k, sx.NU)),
         reference, np.zeros((k, tk.NT)),
     )  # fmt: skip
     kinds = reference[:, :, tk.R_KIND].ravel()

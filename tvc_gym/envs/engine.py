@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
+from types import MappingProxyType
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -61,7 +62,7 @@ WIND_CHOICES = ("turbulence_model", "intensity", "steady_speed_m_s", "direction_
 
 
 @jit
-def _uniform_rows(states, out):
+def uniform_rows(states, out):
     """Fill ``out[j]`` with uniforms drawn in order from stream ``states[j]``."""
     for j in range(out.shape[0]):
         for k in range(out.shape[1]):
@@ -232,8 +233,26 @@ class Engine:
             **{f"out_{name}": a for name, a in self._own_outputs()._asdict().items()},
         }  # fmt: skip
         self._ws = workspace.build(values)
+        self._arrays = MappingProxyType(
+            {
+                **values,
+                "sampling": self._sampling,
+                "starts": self._starts,
+                "start_commands": self._start_commands,
+            }
+        )
         self._copying = False
         self._ws_owned = self._owned_arrays()
+
+    def kernel_arrays(self) -> Mapping[str, Any]:
+        """Every array (and flag) the compiled step works on, by its ``workspace`` field name.
+
+        A read-only view of the same objects the step's handle holds (plus the episode
+        sampler's ``sampling``, ``starts`` and ``start_commands``), for code that composes the
+        step from its stages, e.g. the tests that check the one-call step against the standalone
+        objects bit for bit. Rebuilt when a reset reallocates an array.
+        """
+        return self._arrays
 
     # -- seeding and resets -----------------------------------------------------------------
 
@@ -294,7 +313,7 @@ class Engine:
     def _sample_parameters(self, states: np.ndarray):
         """Parameters, sensor-noise scale and wind choice from the parameters streams."""
         draws = np.zeros((states.size, self.sampler.num_draws))
-        _uniform_rows(states, draws)
+        uniform_rows(states, draws)
         return self.sampler.draw(draws)
 
     def _wind_rows(self, rows: np.ndarray, start: np.ndarray | None) -> np.ndarray | None:
