@@ -215,3 +215,16 @@ def test_pyproject_lists_every_package():
         "tvc_gym.agents": "agents",
         "tvc_gym.configs": "configs",
     }
+
+
+@pytest.mark.parametrize("name", ["agents", "configs"])
+def test_mapped_folders_have_one_import_name(name):
+    """``agents/`` and ``configs/`` are ``tvc_gym.agents`` / ``tvc_gym.configs`` only."""
+    import subprocess
+    import sys
+
+    run = subprocess.run(
+        [sys.executable, "-c", f"import {name}"], cwd=ROOT, capture_output=True, text=True
+    )
+    assert run.returncode != 0
+    assert f"this package is tvc_gym.{name}" in run.stderr
