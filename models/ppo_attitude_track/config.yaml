@@ -1,5 +1,5 @@
 algorithm: ppo
-total_steps: 6000000
+total_steps: 3600000
 seed: 0
 env:
   id: TvcGym/AttitudeTracking-v0
@@ -11,7 +11,7 @@ env:
       attitude: 1.0
       attitude_scale_deg: 5.0
       attitude_axis_weights:
-      - 0.25
+      - 0.5
       - 1.0
       - 1.0
       effort: 0.05
@@ -34,11 +34,11 @@ curriculum:
   attitude_scale_start_deg: 20.0
   steps: 0
 hyperparameters:
-  learning_rate: 0.0005
+  learning_rate: 0.0006
   learning_rate_schedule: linear
   n_steps: 32
-  batch_size: 2048
-  n_epochs: 5
+  batch_size: 4096
+  n_epochs: 4
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
@@ -47,7 +47,7 @@ hyperparameters:
   max_grad_norm: 0.5
   target_kl: null
 evaluation:
-  every_steps: 500000
+  every_steps: 600000
   episodes: 32
   seed: 100000
   overrides:
