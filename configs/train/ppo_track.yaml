@@ -1,5 +1,6 @@
-# PPO attitude tracking (TvcGym/AttitudeTracking-v0), the recipe behind models/ppo_attitude_track/
-# (issue 22: a policy that tracks the references, not only stabilises).
+# PPO attitude tracking (TvcGym/AttitudeTracking-v0), the previous recipe of models/ppo_attitude_track/
+# (issue 22: a policy that tracks the references, not only stabilises); the shipped model now comes
+# from ppo_track_1min.yaml (docs/training.md section 6.5).
 # python scripts/train.py --config configs/train/ppo_track.yaml [--seed S]
 # Keys and defaults: docs/training.md (tvc_gym/training/config.py); unknown keys are errors.
 # Against configs/train/ppo_attitude.yaml (docs/training.md section 6 has the experiments):
