@@ -7,7 +7,7 @@
 #   8192-step rollout instead of 20), lr 6e-4 (was 5e-4) decaying linearly to 0, torch_threads 1
 #   (2 threads were slower here: numba's and torch's threads share 2 cores), an evaluation every
 #   600 k steps (was 500 k);
-# - 58 s for the whole command on this 2-core machine (kernels cached), 68 k env steps/s;
+# - 51-58 s for the whole command on this 2-core machine (kernels cached), 68-78 k env steps/s;
 #   0 failures in the 96 default + unseen suite episodes of each of seeds 0, 1, 2 (seed 2 has a
 #   higher RMS error than the classical baselines: docs/training.md section 6.5).
 algorithm: ppo
