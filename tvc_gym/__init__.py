@@ -18,3 +18,22 @@ __version__ = "0.1.0"
 from tvc_gym.envs.registration import register_envs  # noqa: E402
 
 register_envs()
+
+__all__ = ["Simulator", "Vehicle", "__version__", "load_vehicle", "register_envs"]
+
+
+def __getattr__(name: str):
+    """The public API, imported on first use (PEP 562): ``import tvc_gym`` stays ~0.1 s.
+
+    ``tvc_gym.load_vehicle``, ``tvc_gym.Vehicle`` (``tvc_gym.vehicle``) and ``tvc_gym.Simulator``
+    (``tvc_gym.physics.simulator``) are the objects of those modules, not copies.
+    """
+    if name in ("load_vehicle", "Vehicle"):
+        from tvc_gym import vehicle
+
+        return getattr(vehicle, name)
+    if name == "Simulator":
+        from tvc_gym.physics.simulator import Simulator
+
+        return Simulator
+    raise AttributeError(f"module 'tvc_gym' has no attribute {name!r}")
