@@ -1,10 +1,9 @@
 """Gain-scheduled LQR with integral action and a Kalman filter, discrete at the control rate.
 
 At every design point (``tvc_gym.agents.schedule``) ``tvc_gym.agents.lqr_design`` computes the
-discrete LQR gain
-on the model with servo lag, the one-step servo delay and integrators on the tracked attitudes,
-and a steady-state Kalman filter for the states the env does not observe. Online, for each
-vehicle:
+discrete LQR gain on the model with servo lag, the one-step servo delay and integrators on the
+tracked attitudes, and a steady-state Kalman filter for the states the env does not observe. Online,
+for each vehicle:
 
 1. schedule on the estimated airspeed ``|(u, v, w)|`` of the filter: gains, models, trims are
    interpolated linearly between the two neighbouring points (held beyond the ends);

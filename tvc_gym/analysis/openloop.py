@@ -75,10 +75,10 @@ def simulate_from_trim(
         dt_s: physics step [s].
         substeps: physics steps per control step.
         integrator: ``"rk4"`` or ``"euler"``.
-        wind: optional ``tvc_gym.physics.wind.field.WindField`` for one vehicle with this control
-        step.
-            If ``Simulator`` takes a ``wind`` argument it is passed there; otherwise it is driven
-            here as the simulator would: before every step (and every sample)
+        wind: optional ``tvc_gym.physics.wind.field.WindField`` for one vehicle with this
+            control step. If ``Simulator`` takes a ``wind`` argument it is passed there;
+            otherwise it is driven here as the simulator would: before every step (and every
+            sample)
             ``wind.advance(state, sim.wind_ned_m_s, sim.gust_rates_body_rad_s)`` fills the air
             velocity and gust rates held over the step.
         wind_seed: seed of the wind's random stream (``wind.reset([wind_seed])``).

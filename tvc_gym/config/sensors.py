@@ -2,8 +2,7 @@
 
 Documented field by field, with the datasheet source of every default, in ``docs/sensors.md``.
 Conventions follow ``tvc_gym.config.vehicle``: SI units with the unit in the name, angles in
-``*_deg``
-fields exposed as ``*_rad`` properties, unknown keys rejected, every number plain or
+``*_deg`` fields exposed as ``*_rad`` properties, unknown keys rejected, every number plain or
 ``{value, source}``, all problems reported at once in one ``ConfigError``.
 
 Noise densities are written ``*_rthz`` (per root hertz) and random walks ``*_rts`` (per root

@@ -2,9 +2,8 @@
 
 Frozen pydantic models, parsed once (``load_env_config``). Conventions follow
 ``tvc_gym.config.vehicle``: SI units in the names, degrees only in ``*_deg`` fields (exposed as
-``*_rad``
-properties), unknown keys rejected, every problem reported at once in a ``ConfigError`` line
-``<dotted.key>: <what is wrong>, allowed <range>, got <value>``.
+``*_rad`` properties), unknown keys rejected, every problem reported at once in a ``ConfigError``
+line ``<dotted.key>: <what is wrong>, allowed <range>, got <value>``.
 
 A configuration names its task by ``task.kind``; sections left out (or partly given) take that
 task's defaults (``TASK_DEFAULTS``), so ``{"task": {"kind": "hover"}}`` is the whole Hover preset.

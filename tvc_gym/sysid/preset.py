@@ -4,8 +4,7 @@ A new preset is a copy of a base preset (a shipped name such as ``tvc_av``, or a
 values replaced. Every replaced value is written as ``{value: ..., source: "identified (...): ...;
 command: ..."}``, so ``Vehicle.provenance`` tells identified numbers from the base's estimates and
 says how to reproduce them. The result is validated with ``tvc_gym.config.vehicle.parse_vehicle``
-before
-anything is written.
+before anything is written.
 
 What maps where:
 

@@ -50,8 +50,7 @@ def observation_metadata(env: Any) -> dict[str, Any] | None:
     """``{"source", "fields"}`` of a tvc-gym env's observation (None for other envs).
 
     Recorded in ``model.json`` so that ``tvc_gym.agents.policy.load_policy`` can feed a model the
-    fields
-    it was trained on from an env that observes more (the benchmark's default layout).
+    fields it was trained on from an env that observes more (the benchmark's default layout).
     """
     inner = getattr(env, "unwrapped", env)
     layout, config = getattr(inner, "observation_layout", None), getattr(inner, "config", None)

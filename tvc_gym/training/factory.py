@@ -1,10 +1,9 @@
 """SB3 algorithm factory: PPO, SAC or TD3 on the native vector env, from a ``TrainConfig``.
 
-The env chain is ``VecNormalize(VecMonitor(Sb3VecEnv(gym.make_vec(id, num_envs))))``: one
-compiled engine steps every row (``tvc_gym.training.sb3_vecenv``), ``VecMonitor`` keeps the episode
-statistics and
-``VecNormalize`` scales observations (SI units) and rewards. Row i is seeded ``seed + i`` once, at
-the first reset; later episodes continue each row's episode stream.
+The env chain is ``VecNormalize(VecMonitor(Sb3VecEnv(gym.make_vec(id, num_envs))))``: one compiled
+engine steps every row (``tvc_gym.training.sb3_vecenv``), ``VecMonitor`` keeps the episode
+statistics and ``VecNormalize`` scales observations (SI units) and rewards. Row i is seeded
+``seed + i`` once, at the first reset; later episodes continue each row's episode stream.
 """
 
 from __future__ import annotations

@@ -2,8 +2,7 @@
 
 The flight computer's attitude estimate from the gyro, accelerometer and magnetometer samples of
 ``tvc_gym.physics.sensing.suite.SensorSuite`` (or any recorded data with the same fields), N
-vehicles
-in one compiled call; the pitot's calibrated airspeed tells it how far to trust gravity's
+vehicles in one compiled call; the pitot's calibrated airspeed tells it how far to trust gravity's
 direction (in forward flight the specific force includes the flight path's acceleration).
 
 Why a multiplicative EKF rather than a Mahony/Madgwick filter: it is the filter class of the
