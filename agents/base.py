@@ -16,7 +16,7 @@ start trim of the episode's operating point (``action.center = "trim"``) or neut
 Same-step autoreset (``tvc_gym.envs.vector``): when ``info`` carries the ``_final_obs`` mask, the
 rows that just started a new episode are reset before acting, so one controller can drive a vector
 env through any number of episodes. The operating point of a new episode is read from
-``info["episode"]["operating_point"]`` when present (an env with several operating points).
+``info["episode_record"]["operating_point"]`` when present (an env with several operating points).
 
 >>> import gymnasium as gym, tvc_gym
 >>> from tvc_gym.agents.pid import PIDController
@@ -280,9 +280,9 @@ class Controller(abc.ABC):
         return action[0] if single else action
 
     def _read_points(self, info: Mapping[str, Any] | None, rows: np.ndarray) -> None:
-        if not info or "episode" not in info:
+        if not info or "episode_record" not in info:
             return
-        point = np.asarray(info["episode"].get("operating_point", 0), dtype=np.int64)
+        point = np.asarray(info["episode_record"].get("operating_point", 0), dtype=np.int64)
         if point.ndim == 0:
             self.point[rows] = int(point)
         else:

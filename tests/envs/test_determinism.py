@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -36,7 +38,7 @@ def test_same_seed_same_bits_different_seed_differs(task):
     assert_same(a, b)
     c = rollout(TvcEnv(task, overrides=SHORT), 8, actions)
     assert not np.array_equal(a[0][0], c[0][0])
-    assert a[0][1]["episode"]["parameters"] != c[0][1]["episode"]["parameters"]
+    assert a[0][1]["episode_record"]["parameters"] != c[0][1]["episode_record"]["parameters"]
 
 
 def test_reset_without_seed_continues_the_episode_stream():
@@ -47,14 +49,20 @@ def test_reset_without_seed_continues_the_episode_stream():
     assert len({o.tobytes() for o in first}) == 4  # each episode differs
 
 
-def run_pair(task: str, n: int, source: str, steps: int) -> int:
-    """Step the native vector env and SyncVectorEnv(single envs) together; assert every bit."""
+def run_pair(
+    task: str, n: int, source: str, steps: int, mode: AutoresetMode = AutoresetMode.SAME_STEP
+) -> int:
+    """Step the native vector env and SyncVectorEnv(single envs) together; assert every bit.
+
+    With ``DISABLED`` both reset their ended sub-envs with ``reset_mask`` after each step (the
+    resets compared too)."""
     overrides = {**SHORT, "observation": {"source": source}}
-    native = gym.make_vec(f"TvcGym/{task}-v0", num_envs=n, overrides=overrides)
+    native = gym.make_vec(f"TvcGym/{task}-v0", num_envs=n, overrides=overrides, autoreset_mode=mode)
     sync = gym.make_vec(
         f"TvcGym/{task}-v0", num_envs=n, vectorization_mode="sync",
-        vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP}, overrides=overrides,
+        vector_kwargs={"autoreset_mode": mode}, overrides=overrides,
     )  # fmt: skip
+    assert native.metadata["autoreset_mode"] is mode
     assert_same(native.reset(seed=100), sync.reset(seed=100), "reset")
     rng = np.random.default_rng(1)
     ends = 0
@@ -62,7 +70,12 @@ def run_pair(task: str, n: int, source: str, steps: int) -> int:
         actions = rng.uniform(-1.0, 1.0, (n, 4)).astype(np.float32)
         got, want = native.step(actions), sync.step(actions)
         assert_same(got, want, f"step {k}")
-        ends += int(np.sum(got[2] | got[3]))
+        done = got[2] | got[3]
+        ends += int(np.sum(done))
+        if mode is AutoresetMode.DISABLED and done.any():
+            got = native.reset(options={"reset_mask": done.copy()})
+            want = sync.reset(options={"reset_mask": done.copy()})
+            assert_same(got, want, f"reset after step {k}")
     return ends
 
 
@@ -71,6 +84,38 @@ def test_vector_env_equals_single_envs_with_autoreset(task):
     """Same-step autoreset, final_obs/final_info and the episode records, vs gymnasium's own."""
     ends = run_pair(task, 3, "estimated", 260)
     assert ends >= 6  # several autoresets, terminations or truncations
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED])
+@pytest.mark.parametrize("task", ["AttitudeTracking", "Hover"])
+def test_next_step_and_disabled_autoreset_equal_single_envs(task, mode):
+    """The other two autoreset modes, bit for bit against SyncVectorEnv in the same mode, over
+    at least 10 episode ends (terminations and truncations; NEXT_STEP's reset steps included)."""
+    ends = run_pair(task, 4, "estimated", 400, mode)
+    assert ends >= 10
+
+
+def test_disabled_autoreset_refuses_to_step_an_ended_sub_env():
+    envs = gym.make_vec(
+        "TvcGym/Hover-v0", num_envs=2, overrides=SHORT, autoreset_mode=AutoresetMode.DISABLED
+    )
+    envs.reset(seed=0)
+    for _ in range(200):
+        _, _, terminated, truncated, _ = envs.step(np.ones((2, 4), np.float32))
+        if np.any(terminated | truncated):
+            break
+    ended = np.flatnonzero(terminated | truncated).tolist()
+    with pytest.raises(RuntimeError, match=re.escape(f"sub-envs {ended} ended")):
+        envs.step(np.zeros((2, 4), np.float32))
+    envs.reset(options={"reset_mask": terminated | truncated})
+    envs.step(np.zeros((2, 4), np.float32))  # accepted again
+
+
+def test_autoreset_mode_by_name_and_bad_mode():
+    envs = gym.make_vec("TvcGym/Hover-v0", num_envs=2, autoreset_mode="NextStep")
+    assert envs.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    with pytest.raises(ValueError, match="autoreset_mode must be an AutoresetMode or one of"):
+        gym.make_vec("TvcGym/Hover-v0", num_envs=2, autoreset_mode="later")
 
 
 def test_vector_env_equals_single_envs_threaded_kernels():

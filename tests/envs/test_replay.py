@@ -1,4 +1,4 @@
-"""An episode replays exactly from its record (info["episode"]), in a fresh env or a vector env."""
+"""An episode replays exactly from its record (info["episode_record"]), in a fresh or vector env."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ RANDOM = {"randomization": "train"}
 def episode(env, actions, **reset):
     obs, info = env.reset(**reset)
     steps = [env.step(a) for a in actions]
-    return (obs, info["state"]), steps, info["episode"]
+    return (obs, info["state"]), steps, info["episode_record"]
 
 
 def plain(record):

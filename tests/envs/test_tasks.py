@@ -87,8 +87,8 @@ def test_attitude_error_and_reference_observations_match_scipy():
     env = TvcEnv("attitude_tracking", overrides=TRUE)
     layout = env.observation_layout
     _, info = env.reset(seed=11)
-    base = info["episode"]["task"][tk.T_Q_BASE : tk.T_Q_BASE + 4]
-    reference = info["episode"]["reference"]
+    base = info["episode_record"]["task"][tk.T_Q_BASE : tk.T_Q_BASE + 4]
+    reference = info["episode_record"]["reference"]
     rng = np.random.default_rng(0)
     for _ in range(150):
         obs, _, terminated, _, info = env.step(rng.uniform(-0.2, 0.2, 4))
@@ -110,7 +110,7 @@ def test_hover_kick_adds_the_drawn_rate_at_its_time():
     calm = TvcEnv("hover", overrides={**TRUE, "task": {"disturbance": {"rate_deg_s": 0.0}}})
     _, info = kicked.reset(seed=4)
     calm.reset(seed=4)
-    task = info["episode"]["task"]
+    task = info["episode_record"]["task"]
     kick = task[tk.T_KICK_RATE : tk.T_KICK_RATE + 3]
     assert np.linalg.norm(kick) == pytest.approx(math.radians(30.0), rel=1e-12)
     step_of_kick = math.ceil(task[tk.T_KICK_TIME] / kicked.control_dt_s)

@@ -18,8 +18,8 @@ Distributions: ``uniform`` (low, high), ``log_uniform`` (low, high > 0), ``norma
 shifts the others' draws, and a batch of N equals N single samplings.
 
 The *applied* values (absolute, SI) are what the env reports in
-``info["episode"]["parameters"]``; ``tvc_gym.envs.sampling.ParameterSampler.apply`` takes them
-back, so an episode replays from its record.
+``info["episode_record"]["parameters"]``; ``tvc_gym.envs.sampling.ParameterSampler.apply`` takes
+them back, so an episode replays from its record.
 The shipped sets ``train`` and ``eval`` use the paper's inertia standard deviations (Table 3:
 0.04, 0.0545, 0.025 kg m^2 on 0.345, 0.746, 0.876) as relative spreads, truncated at 1.5 sigma;
 ``eval`` is 1.5 times wider on the other parameters, to test generalization (``docs/envs.md``).

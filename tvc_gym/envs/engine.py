@@ -79,7 +79,7 @@ class Engine:
         action_names: Names of the action elements.
         sim: The simulator (``sim.state`` is the true state).
         obs, reward, terms, code, truncated: Outputs of the last step/reset, per row.
-        record_*: What each row's current episode sampled (``info["episode"]``).
+        record_*: What each row's current episode sampled (``info["episode_record"]``).
     """
 
     def __init__(self, config: EnvConfig, num_envs: int) -> None:
@@ -271,7 +271,7 @@ class Engine:
 
         Args:
             rows: (k,) distinct vehicle indices.
-            replay: optional k ``info["episode"]`` records to replay instead of sampling (the
+            replay: optional k ``info["episode_record"]`` records to replay instead of sampling (the
                 episode streams are not advanced for them).
         """
         k = rows.size
@@ -358,7 +358,9 @@ class Engine:
                 if self.wind_random is not None:
                     self.record_wind[i] = [float(rec["wind"][name]) for name in WIND_CHOICES]
             except (KeyError, TypeError, ValueError) as exc:
-                raise ValueError(f"bad replay record {j}: {exc!r} (pass info['episode'])") from exc
+                raise ValueError(
+                    f"bad replay record {j}: {exc!r} (pass info['episode_record'])"
+                ) from exc
 
     # -- stepping -----------------------------------------------------------------------------
 
@@ -424,7 +426,7 @@ class Engine:
     # -- reports ------------------------------------------------------------------------------
 
     def episode_record(self, i: int) -> dict:
-        """Row i's episode record (``info["episode"]``): everything it sampled, replayable."""
+        """Row i's ``info["episode_record"]``: everything its episode sampled, replayable."""
         record = {
             "id": int(self.record_seeds[i, 0]),
             "operating_point": int(self.task[i, tk.T_OPERATING_POINT]),
@@ -454,6 +456,11 @@ class Engine:
     def time_s(self) -> np.ndarray:
         """(N,) episode time of each row [s]."""
         return self.steps * self.control_dt_s
+
+    def reference_q_body_to_ned(self, i: int) -> np.ndarray:
+        """(4,) row i's reference attitude at its current time (scalar-first quaternion)."""
+        t = float(self.steps[i]) * self.control_dt_s
+        return np.array(tk.reference_attitude(self.reference[i], self.task[i], t, np.zeros(3)))
 
     def attitude_reward_scale_rad(self) -> float:
         """The attitude reward term's scale s [rad] the compiled step uses now."""

@@ -2,7 +2,7 @@
 
 ``ParameterSampler`` is built once per env (it checks the set against the nominal vehicle) and
 maps each reset's uniform draws, one per parameter, to the applied values that the engine writes
-into the simulator's parameter records and reports in ``info["episode"]["parameters"]``
+into the simulator's parameter records and reports in ``info["episode_record"]["parameters"]``
 (``tvc_gym.config.randomization`` declares the sets and the parameters).
 """
 
@@ -156,7 +156,7 @@ class ParameterSampler:
             params["inertia_inv_kg_m2"] = np.linalg.inv(params["inertia_kg_m2"])
 
     def from_record(self, record: Mapping[str, float], num: int = 1) -> np.ndarray:
-        """Applied values ``(num, J)`` from an ``info["episode"]["parameters"]`` record.
+        """Applied values ``(num, J)`` from an ``info["episode_record"]["parameters"]`` record.
 
         Raises:
             ValueError: If the record misses a parameter of this set or has an extra one.

@@ -16,7 +16,8 @@ Spaces: actions ``Box(-1, 1, (4,))`` (``tvc``: gimbal pitch, gimbal yaw, roll, t
 ``info`` at every step: ``state`` (the true (NX,) state, ``tvc_gym.physics.state`` layout),
 ``time_s``, the ``reward_*`` terms (summing exactly to the reward), ``termination_code`` and
 ``termination_reason`` (``tvc_gym.envs.termination``). At reset: ``state``, ``time_s`` and
-``episode``, the record of everything the episode sampled; ``reset(options={"replay": record})``
+``episode_record``, the record of everything the episode sampled (``info["episode"]`` is left to
+gymnasium's and SB3's episode-statistics wrappers); ``reset(options={"replay": record})``
 replays it exactly. The time limit (``termination.episode_s``) truncates inside the env (no
 ``TimeLimit`` wrapper).
 
@@ -40,7 +41,6 @@ import numpy as np
 from tvc_gym.envs.config import EnvConfig, load_env_config
 from tvc_gym.envs.engine import Engine
 from tvc_gym.envs.rewards import REWARD_KEYS
-from tvc_gym.envs.tasks import reference_attitude
 from tvc_gym.envs.termination import TERMINATION_REASONS
 
 _ROW0 = np.zeros(1, dtype=np.int64)
@@ -83,7 +83,6 @@ class TvcEnv(gym.Env):
         self._renderer = None
         self._live = None
         self._rerun_recording = rerun_recording
-        self._offsets = np.zeros(3)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.engine.control_dt_s)}
         self._reward_view = self.engine.terms[0]
         self._obs_row = self.engine.obs[0]
@@ -118,7 +117,7 @@ class TvcEnv(gym.Env):
         info = {
             "state": self._state_row.copy(),
             "time_s": 0.0,
-            "episode": engine.episode_record(0),
+            "episode_record": engine.episode_record(0),
         }
         if self.render_mode == "human":
             self._stream(new_episode=True)
@@ -154,10 +153,7 @@ class TvcEnv(gym.Env):
 
     def reference_q_body_to_ned(self) -> np.ndarray:
         """(4,) the reference attitude at the current time (scalar-first quaternion)."""
-        engine = self.engine
-        t = float(engine.steps[0]) * self._dt
-        q = reference_attitude(engine.reference[0], engine.task[0], t, self._offsets)
-        return np.array(q)
+        return self.engine.reference_q_body_to_ned(0)
 
     def render(self) -> np.ndarray | None:
         """An RGB frame (``"rgb_array"``), or None (``"human"`` streams at every step; no mode)."""

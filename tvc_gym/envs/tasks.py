@@ -7,7 +7,7 @@ Every episode draws, per vehicle, from its own streams (``tvc_gym.physics.rng``)
 
 Each draw consumes a fixed number of uniforms whatever the kind, so the streams stay aligned.
 What is drawn is stored in plain arrays (``reference`` rows, ``task`` rows, the start state), which
-are also what ``info["episode"]`` reports and what a replay writes back.
+are also what ``info["episode_record"]`` reports and what a replay writes back.
 
 Reference signals r(t) (offsets from the base attitude, per axis; A amplitude, t0 start,
 T unit duration; flight-test manoeuvres, e.g. Jategaonkar, *Flight Vehicle System

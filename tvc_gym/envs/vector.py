@@ -6,12 +6,23 @@
 
 Every sub-env is exactly the single env (``TvcEnv``) with the same seed: observations, rewards,
 flags and infos equal, bit for bit, those of ``gymnasium.vector.SyncVectorEnv`` over single envs
-with ``autoreset_mode=SAME_STEP`` (tested). Autoreset is same-step
-(``metadata["autoreset_mode"] = AutoresetMode.SAME_STEP``): a sub-env that terminates or truncates
-is reset inside the same ``step``; the returned observation is the new episode's first one, the
-last one is ``infos["final_obs"][i]`` and the last step's infos are ``infos["final_info"]`` (with
-the ``_key`` masks of the gymnasium convention). ``reset(options={"reset_mask": mask})`` resets
-some sub-envs only; ``reset(options={"replay": [record, ...]})`` replays N episode records.
+with the same ``autoreset_mode`` (tested for all three). ``autoreset_mode`` (the constructor's, or
+``gym.make_vec(id, num_envs=N, autoreset_mode=...)``, reported in ``metadata["autoreset_mode"]``):
+
+- ``SAME_STEP`` (default): a sub-env that terminates or truncates is reset inside the same
+  ``step``; the returned observation is the new episode's first one, the last one is
+  ``infos["final_obs"][i]`` and the last step's infos are ``infos["final_info"]`` (with the
+  ``_key`` masks of the gymnasium convention). What ``Sb3VecEnv`` needs.
+- ``NEXT_STEP`` (gymnasium's default; its vector observation wrappers and RLlib need it): the step
+  that ends an episode returns its last observation; the next ``step`` ignores that sub-env's
+  action and returns its reset (observation, reward 0, flags false, the reset infos).
+- ``DISABLED``: nothing resets by itself; ``reset(options={"reset_mask": mask})`` resets the ended
+  sub-envs, and stepping one that ended without that raises.
+
+``reset(options={"reset_mask": mask})`` resets some sub-envs only;
+``reset(options={"replay": [record, ...]})`` replays episode records
+(``infos["episode_record"]``). ``render_mode="rgb_array"``: ``render()`` returns a tuple of one
+frame per sub-env, as gymnasium's vector envs do (drawn only when called).
 """
 
 from __future__ import annotations
@@ -53,6 +64,18 @@ def _masked(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return out
 
 
+def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
+    """``mode`` as an ``AutoresetMode`` (its enum value or its name, e.g. ``"next_step"``)."""
+    if isinstance(mode, AutoresetMode):
+        return mode
+    try:
+        return AutoresetMode(mode)
+    except ValueError:
+        pass
+    known = ", ".join(m.value for m in AutoresetMode)
+    raise ValueError(f"autoreset_mode must be an AutoresetMode or one of {known}, got {mode!r}")
+
+
 class TvcVectorEnv(VectorEnv):
     """N TVC-AVs (module docstring).
 
@@ -60,10 +83,11 @@ class TvcVectorEnv(VectorEnv):
         num_envs: N >= 1.
         config: As for ``TvcEnv``.
         overrides: As for ``TvcEnv``.
-        render_mode: Only ``None``.
+        render_mode: ``None`` or ``"rgb_array"`` (one frame per sub-env).
+        autoreset_mode: ``SAME_STEP`` (default), ``NEXT_STEP`` or ``DISABLED`` (module docstring).
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": ["rgb_array"]}
 
     def __init__(
         self,
@@ -72,9 +96,11 @@ class TvcVectorEnv(VectorEnv):
         *,
         overrides: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
     ) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode must be None (no renderer), got {render_mode!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.autoreset_mode = autoreset_mode_of(autoreset_mode)
         self.config = load_env_config(config, overrides)
         self.engine = Engine(self.config, num_envs)
         self.num_envs = self.engine.num_envs
@@ -85,8 +111,15 @@ class TvcVectorEnv(VectorEnv):
         self.single_observation_space = gym.spaces.Box(layout.low, layout.high, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.render_mode = None
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.engine.control_dt_s)}
+        self.render_mode = render_mode
+        self._renderer = None
+        self.metadata = {
+            **self.metadata,
+            "render_fps": round(1.0 / self.engine.control_dt_s),
+            "autoreset_mode": self.autoreset_mode,
+        }
+        # NEXT_STEP / DISABLED: the sub-envs whose episode ended on the last step.
+        self._ended = np.zeros(self.num_envs, dtype=np.bool_)
         self._all = _frozen(np.ones(self.num_envs, dtype=np.bool_))
         # The step's termination reasons when no sub-env ended (most steps): one shared read-only
         # array, like the masks (indexing the object array costs 16 us at N = 4096).
@@ -130,19 +163,22 @@ class TvcVectorEnv(VectorEnv):
             if len(replay) != rows.size:
                 raise ValueError(f"replay needs {rows.size} records (one per reset sub-env)")
         engine.reset_rows(rows, replay)
+        self._ended[rows] = False
         infos: dict[str, Any] = {}
         _put(infos, "state", _masked(engine.sim.state, mask), mask.copy())
         _put(infos, "time_s", _masked(engine.time_s(), mask), mask.copy())
-        _put(infos, "episode", self._episode_infos(rows), mask.copy())
+        _put(infos, "episode_record", self._episode_infos(rows), mask.copy())
         return engine.obs.copy(), infos
 
     def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-        """Step every sub-env; finished ones are reset in the same call (module docstring).
+        """Step every sub-env; ended ones are reset as ``autoreset_mode`` says (module docstring).
 
         The returned arrays are fresh every step (the engine's kernel writes them); the ``_key``
         masks of the infos are read-only arrays shared by the keys of one step, and on a step
         where no sub-env ended ``termination_reason`` is one shared read-only array of "none".
         """
+        if self.autoreset_mode is not AutoresetMode.SAME_STEP:
+            return self._step_later(actions)
         engine = self.engine
         out = engine.new_outputs()
         engine.step(actions, out)
@@ -176,7 +212,58 @@ class TvcVectorEnv(VectorEnv):
         out.state[rows] = engine.sim.state[rows]  # the other rows are unchanged since the step
         _put(infos, "state", out.state, self._all)
         _put(infos, "time_s", engine.time_s(), self._all)
-        _put(infos, "episode", self._episode_infos(rows), done_mask)
+        _put(infos, "episode_record", self._episode_infos(rows), done_mask)
+        return out.obs, out.reward, terminated, truncated, infos
+
+    def _step_later(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """``step`` in ``NEXT_STEP`` and ``DISABLED`` modes.
+
+        In ``NEXT_STEP`` the sub-envs that ended on the last step are stepped once more with a
+        zero action (every row is one compiled call) and then reset, which restarts everything of
+        theirs from their episode streams, so the extra step leaves no trace: they return their
+        reset observation, reward 0, false flags and their reset infos, as ``SyncVectorEnv``'s
+        sub-envs do.
+        """
+        engine = self.engine
+        pending = self._ended
+        if pending.any():
+            if self.autoreset_mode is AutoresetMode.DISABLED:
+                rows = np.flatnonzero(pending).tolist()
+                raise RuntimeError(
+                    f"sub-envs {rows} ended and autoreset_mode is DISABLED: reset them with "
+                    "reset(options={'reset_mask': mask}) before the next step"
+                )
+            actions = np.array(actions, dtype=np.float64)  # their actions are ignored
+            if actions.shape == engine.clipped.shape:
+                actions[pending] = 0.0
+        out = engine.new_outputs()
+        engine.step(actions, out)
+        terminated = out.code != 0
+        truncated = out.truncated
+        step_info = self._step_infos(out)
+        infos: dict[str, Any] = {}
+        if not pending.any():
+            for key, value in step_info.items():
+                _put(infos, key, value, self._all)
+            self._ended = terminated | truncated
+            return out.obs, out.reward, terminated, truncated, infos
+        rows = np.flatnonzero(pending).astype(np.int64)
+        engine.reset_rows(rows)
+        going = ~pending
+        if going.any():
+            going_mask = _frozen(going)
+            for key, value in step_info.items():
+                if key not in ("state", "time_s"):
+                    _put(infos, key, _masked(value, going), going_mask)
+        out.obs[rows] = engine.obs[rows]
+        out.state[rows] = engine.sim.state[rows]
+        out.reward[rows] = 0.0
+        terminated[rows] = False
+        truncated[rows] = False
+        _put(infos, "state", out.state, self._all)
+        _put(infos, "time_s", engine.time_s(), self._all)
+        _put(infos, "episode_record", self._episode_infos(rows), _frozen(pending.copy()))
+        self._ended = terminated | truncated
         return out.obs, out.reward, terminated, truncated, infos
 
     def _step_infos(self, out) -> dict[str, Any]:
@@ -189,7 +276,7 @@ class TvcVectorEnv(VectorEnv):
         return infos
 
     def _episode_infos(self, rows: np.ndarray) -> dict[str, Any]:
-        """``info["episode"]`` of ``rows``, batched as gymnasium batches single-env infos."""
+        """``info["episode_record"]`` of ``rows``, batched as gymnasium batches single-env infos."""
         engine, n = self.engine, self.num_envs
         mask = np.zeros(n, dtype=np.bool_)
         mask[rows] = True
@@ -224,6 +311,27 @@ class TvcVectorEnv(VectorEnv):
             _put(out, "wind", wind, mask.copy())
         return out
 
-    def render(self) -> None:
-        """No renderer."""
-        return None
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One (480, 640, 3) uint8 frame per sub-env (``"rgb_array"``), else None.
+
+        The frames are those of ``TvcEnv.render`` for each row (the same renderer); nothing of
+        ``tvc_gym.viz`` is imported before the first call.
+        """
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            from tvc_gym.viz.geometry import VehicleGeometry
+            from tvc_gym.viz.render import Renderer
+
+            self._renderer = Renderer(VehicleGeometry.from_vehicle(self.engine.sim.vehicle))
+        engine = self.engine
+        times = engine.time_s()
+        return tuple(
+            self._renderer.render_simulator(
+                engine.sim,
+                i,
+                reference_q_body_to_ned=engine.reference_q_body_to_ned(i),
+                time_s=float(times[i]),
+            )
+            for i in range(self.num_envs)
+        )
