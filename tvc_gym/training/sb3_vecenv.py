@@ -130,5 +130,8 @@ class Sb3VecEnv(VecEnv):
         return [False for _ in self._indices(indices)]
 
     def get_images(self) -> Sequence[np.ndarray | None]:
-        """No renderer."""
-        return [None for _ in range(self.num_envs)]
+        """One frame per env of an ``"rgb_array"`` vector env (``VecVideoRecorder`` tiles them)."""
+        frames = self.venv.render() if self.venv.render_mode == "rgb_array" else None
+        if frames is None:
+            return [None for _ in range(self.num_envs)]
+        return list(frames)

@@ -12,6 +12,10 @@ Example:
 
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+import warnings
 from typing import Any
 
 import rerun as rr
@@ -19,6 +23,13 @@ import rerun as rr
 from tvc_gym.viz.blueprint import default_blueprint
 from tvc_gym.viz.rerun import agent_prefix, log_rollout, new_recording
 from tvc_gym.viz.rollout import RolloutRecorder
+
+
+def has_display() -> bool:
+    """Whether a viewer window can open: not on Linux without ``DISPLAY``/``WAYLAND_DISPLAY``."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 class LiveRerun:
@@ -29,7 +40,9 @@ class LiveRerun:
 
     Args:
         name: Agent name (entity prefix ``agents/<name>``).
-        recording: Target stream; default: a new one, connected to ``url`` or spawned.
+        recording: Target stream; default: a new one, connected to ``url`` or spawned, or, on
+            a machine without a display (``has_display``), saved to a temporary ``.rrd`` file
+            (``saved_path``, with a warning naming it) so that nothing raises headless.
         url: Viewer URL when ``recording`` is None (None: spawn a viewer).
         flush_every: Records between sends.
         application_id: rerun application id of a new recording.
@@ -47,13 +60,23 @@ class LiveRerun:
         **kwargs: Any,
     ) -> None:
         self.prefix = agent_prefix(name)
+        self.saved_path: str | None = None
         if recording is None:
             recording = new_recording(application_id, None)
             bp = default_blueprint([self.prefix], panels=None)
             if url is not None:
                 recording.connect_grpc(url, default_blueprint=bp)
-            else:
+            elif has_display():
                 recording.spawn(default_blueprint=bp)
+            else:
+                fd, self.saved_path = tempfile.mkstemp(prefix="tvc_gym_live_", suffix=".rrd")
+                os.close(fd)
+                recording.save(self.saved_path, default_blueprint=bp)
+                warnings.warn(
+                    f"no display for a rerun viewer: streaming to {self.saved_path} instead "
+                    "(open it with `rerun FILE`, or set TVC_GYM_RERUN_URL to a running viewer)",
+                    stacklevel=2,
+                )
         self.recording = recording
         self.flush_every = max(1, int(flush_every))
         self._kwargs = kwargs
