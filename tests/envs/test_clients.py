@@ -21,6 +21,9 @@ SHORT = {"termination": {"episode_s": 0.3}}  # 30-step episodes: many ends in a 
 HOVER = "TvcGym/Hover-v0"
 
 
+GYMNASIUM = tuple(int(part) for part in gym.__version__.split(".")[:2])
+
+
 def has_vector_record_video() -> bool:
     return hasattr(gym.wrappers.vector, "RecordVideo")  # gymnasium >= 1.2
 
@@ -45,6 +48,8 @@ def test_record_episode_statistics_on_the_single_env():
 def test_record_episode_statistics_on_the_vector_env(mode):
     """Row 1 (vector): gymnasium's vector RecordEpisodeStatistics in every autoreset mode
     reports each ended sub-env's return and length, equal to its rewards summed here."""
+    if mode is AutoresetMode.SAME_STEP and GYMNASIUM < (1, 4):
+        pytest.skip("gymnasium < 1.4: vector RecordEpisodeStatistics counts as NEXT_STEP")
     n = 3
     envs = gym.make_vec(HOVER, num_envs=n, overrides=SHORT, autoreset_mode=mode)
     envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
