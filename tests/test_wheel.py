@@ -48,7 +48,9 @@ def installed(tmp_path_factory):
 
 
 def test_wheel_contents(installed):
-    """Only ``tvc_gym`` at the top level; presets, aero tables, gain YAMLs and configs inside."""
+    """Only ``tvc_gym`` at the top level (and the .pth that registers the gymnasium ids in any
+    process, executing ``tvc_gym/autoregister.py``'s text); presets, aero tables, gain YAMLs and
+    configs inside."""
     wheel, _ = installed
     with zipfile.ZipFile(wheel) as archive:
         names = archive.namelist()
@@ -57,8 +59,11 @@ def test_wheel_contents(installed):
         top_level = [n for n in names if n.endswith(".dist-info/top_level.txt")]
         if top_level:
             assert archive.read(top_level[0]).decode().split() == ["tvc_gym"]
+        pth = archive.read("tvc_gym-gymnasium.pth").decode()
     tops = {f.split("/")[0] for f in files if f and ".dist-info/" not in f}
-    assert tops == {"tvc_gym"}, tops
+    assert tops == {"tvc_gym", "tvc_gym-gymnasium.pth"}, tops
+    hook = (ROOT / "tvc_gym" / "autoregister.py").read_text(encoding="utf-8")
+    assert pth == f"import sys; exec({hook!r})\n"
     inside = set(files)
     # One module object per file: the controllers only under tvc_gym.agents.
     for source in sorted((ROOT / "agents").glob("*.py")):

@@ -186,3 +186,29 @@ def test_check_env_with_defaults_passes_headless(monkeypatch, tmp_path):
     assert messages and all(m.startswith("no display for a rerun viewer") for m in messages)
     saved = list(tmp_path.glob("tvc_gym_live_*.rrd"))
     assert saved and all(os.path.getsize(p) > 0 for p in saved)
+
+
+def test_a_fresh_process_makes_the_ids_without_importing_tvc_gym(tmp_path):
+    """Row 6: a worker process (Ray, a subprocess, CleanRL's script) that imports only gymnasium
+    makes both ids, single and vector: the install's .pth registers them when gymnasium is
+    imported (gymnasium >= 1.0 has no plugin entry points). ``TVC_GYM_NO_AUTOREGISTER=1`` turns
+    that off, which shows the ids come from the hook."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "assert 'tvc_gym' not in sys.modules\n"
+        "import gymnasium as gym\n"
+        "env = gym.make('TvcGym/AttitudeTracking-v0')\n"
+        "envs = gym.make_vec('TvcGym/Hover-v0', num_envs=2)\n"
+        "print(type(env.unwrapped).__name__, type(envs).__name__)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("TVC_GYM_NO_AUTOREGISTER",)}
+    run = [sys.executable, "-c", code]
+    done = subprocess.run(run, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["TvcEnv", "TvcVectorEnv"]
+    env["TVC_GYM_NO_AUTOREGISTER"] = "1"
+    done = subprocess.run(run, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode != 0 and "Namespace TvcGym not found" in done.stderr

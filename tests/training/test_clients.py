@@ -32,7 +32,7 @@ def test_cleanrl_ppo_continuous_action_runs_on_the_native_vector_env(tmp_path):
     RecordEpisodeStatistics, i.e. from ``info["episode"]``."""
     pytest.importorskip("tyro", reason="CleanRL's script parses its arguments with tyro")
     command = [
-        sys.executable, str(CLEANRL), "--env-id", "tvc_gym:TvcGym/Hover-v0",
+        sys.executable, str(CLEANRL), "--env-id", "TvcGym/Hover-v0",
         "--num-envs", "4", "--num-steps", "512", "--total-timesteps", "4096",
         "--num-minibatches", "4", "--update-epochs", "2", "--no-cuda",
     ]  # fmt: skip
