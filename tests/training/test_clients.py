@@ -82,7 +82,7 @@ def rllib_episodes(mode: AutoresetMode):
         config = (
             PPOConfig()
             .environment(
-                "tvc_gym:TvcGym/Hover-v0",
+                "TvcGym/Hover-v0",
                 env_config={"autoreset_mode": mode, "overrides": SHORT},
             )
             .env_runners(
