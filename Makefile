@@ -13,7 +13,7 @@ GYMNASIUM_RANGE := 1.1.0 1.2.2
 CLIENT_TESTS := tests/envs/test_clients.py tests/envs/test_api.py tests/envs/test_determinism.py \
 	tests/envs/test_replay.py tests/training/test_sb3_vecenv.py tests/training/test_clients.py
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --upgrade pip
 	# torch first, pinned: a local CPU wheel on this machine kind (an unpinned torch pulls a CUDA build).

@@ -65,7 +65,7 @@ def _masked(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
 
 
 def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
-    """``mode`` as an ``AutoresetMode`` (its enum value or its name, e.g. ``"next_step"``)."""
+    """``mode`` as an ``AutoresetMode`` (given as one, or as its value, e.g. ``"NextStep"``)."""
     if isinstance(mode, AutoresetMode):
         return mode
     try:
@@ -201,8 +201,19 @@ class TvcVectorEnv(VectorEnv):
         for key, value in step_info.items():
             _put(final_info, key, _masked(value, done), done_mask)
         _put(infos, "final_info", final_info, done_mask)
+        self._reset_in_place(rows, done, done_mask, out, step_info, infos)
+        return out.obs, out.reward, terminated, truncated, infos
+
+    def _reset_in_place(self, rows, reset, reset_mask, out, step_info, infos) -> None:
+        """Reset ``rows`` (mask ``reset``) after a step, their resets replacing the step's outputs.
+
+        Their reset observations, states and infos replace the step's in ``out`` and ``infos``
+        (the other rows keep their step keys), as ``SyncVectorEnv`` batches a sub-env's reset
+        infos in place of its step infos.
+        """
+        engine = self.engine
         engine.reset_rows(rows)
-        going = ~done
+        going = ~reset
         if going.any():
             going_mask = _frozen(going)
             for key, value in step_info.items():
@@ -212,8 +223,7 @@ class TvcVectorEnv(VectorEnv):
         out.state[rows] = engine.sim.state[rows]  # the other rows are unchanged since the step
         _put(infos, "state", out.state, self._all)
         _put(infos, "time_s", engine.time_s(), self._all)
-        _put(infos, "episode_record", self._episode_infos(rows), done_mask)
-        return out.obs, out.reward, terminated, truncated, infos
+        _put(infos, "episode_record", self._episode_infos(rows), reset_mask)
 
     def _step_later(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         """``step`` in ``NEXT_STEP`` and ``DISABLED`` modes.
@@ -248,21 +258,10 @@ class TvcVectorEnv(VectorEnv):
             self._ended = terminated | truncated
             return out.obs, out.reward, terminated, truncated, infos
         rows = np.flatnonzero(pending).astype(np.int64)
-        engine.reset_rows(rows)
-        going = ~pending
-        if going.any():
-            going_mask = _frozen(going)
-            for key, value in step_info.items():
-                if key not in ("state", "time_s"):
-                    _put(infos, key, _masked(value, going), going_mask)
-        out.obs[rows] = engine.obs[rows]
-        out.state[rows] = engine.sim.state[rows]
+        self._reset_in_place(rows, pending, _frozen(pending.copy()), out, step_info, infos)
         out.reward[rows] = 0.0
         terminated[rows] = False
         truncated[rows] = False
-        _put(infos, "state", out.state, self._all)
-        _put(infos, "time_s", engine.time_s(), self._all)
-        _put(infos, "episode_record", self._episode_infos(rows), _frozen(pending.copy()))
         self._ended = terminated | truncated
         return out.obs, out.reward, terminated, truncated, infos
 
