@@ -5,7 +5,7 @@ Rows are buffered in a ``tvc_gym.viz.rollout.RolloutRecorder`` and sent in colum
 costs what logging a whole rollout costs per step, plus one send per ``flush_every`` steps.
 
 Example:
-    >>> live = LiveRerun("pid")                 # spawns a viewer (headless: an .rrd file), or url=...
+    >>> live = LiveRerun("pid")                 # spawns a viewer (headless: .rrd file), or url=
     >>> sim.reset(...); live.record(sim)        # after reset and after every step
     >>> live.end_episode()                      # the next episode continues the timelines
 """
