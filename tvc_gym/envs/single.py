@@ -25,9 +25,9 @@ Rendering (``tvc_gym.viz``, imported only when asked for): ``render_mode="rgb_ar
 ``render()`` return a (480, 640, 3) uint8 frame of the vehicle, its thrust vector, canards and the
 reference attitude as a ghost, drawn headless (no display); ``render_mode="human"`` streams every
 step to a rerun viewer (spawned, or ``TVC_GYM_RERUN_URL`` to connect to a running one; without a
-display, a temporary ``.rrd`` file, with a warning), with the
-reference, the measured attitude and the reward terms. Without a render mode nothing of
-``tvc_gym.viz`` (or rerun) is imported and rendering costs nothing.
+display, a temporary ``.rrd`` file, with a warning), with the reference, the measured attitude and
+the reward terms. Without a render mode nothing of ``tvc_gym.viz`` (or rerun) is imported and
+rendering costs nothing.
 """
 
 from __future__ import annotations
