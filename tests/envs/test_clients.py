@@ -212,3 +212,20 @@ def test_a_fresh_process_makes_the_ids_without_importing_tvc_gym(tmp_path):
     env["TVC_GYM_NO_AUTOREGISTER"] = "1"
     done = subprocess.run(run, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode != 0 and "Namespace TvcGym not found" in done.stderr
+
+
+def test_the_claimed_gymnasium_range_is_the_tested_one():
+    """Row 7: pyproject's lowest gymnasium is the lowest that ``make test-gymnasium`` (run by
+    .ci/run) tests, and RLlib's pin 1.2.2 is tested too; the newest is the main suite's."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    (bound,) = re.findall(r'"gymnasium>=([\d.]+)"', (root / "pyproject.toml").read_text())
+    (line,) = re.findall(r"^GYMNASIUM_RANGE := (.+)$", (root / "Makefile").read_text(), re.M)
+    tested = line.split()
+    as_tuple = [tuple(int(p) for p in v.split(".")) for v in tested]
+    lowest = tuple(int(p) for p in bound.split("."))
+    assert min(as_tuple)[: len(lowest)] == lowest, (bound, tested)
+    assert "1.2.2" in tested
+    assert "make test-gymnasium" in (root / ".ci" / "run").read_text()
