@@ -133,13 +133,13 @@ def test_gymnasium_vector_record_video_writes_a_video(tmp_path):
         autoreset_mode=AutoresetMode.NEXT_STEP,
     )  # fmt: skip
     envs = gym.wrappers.vector.RecordVideo(
-        envs, str(tmp_path), step_trigger=lambda step: step == 0, video_length=12
+        envs, str(tmp_path / "videos"), step_trigger=lambda step: step == 0, video_length=12
     )
     envs.reset(seed=0)
     for _ in range(15):
         envs.step(np.zeros((2, 4), np.float32))
     envs.close()
-    videos = sorted(tmp_path.glob("*.mp4"))
+    videos = sorted((tmp_path / "videos").glob("*.mp4"))
     assert len(videos) == 1
     assert _video_frames(videos[0]) >= 12
 
