@@ -111,6 +111,28 @@ def test_disabled_autoreset_refuses_to_step_an_ended_sub_env():
     envs.step(np.zeros((2, 4), np.float32))  # accepted again
 
 
+def test_next_step_ignores_the_action_of_a_resetting_sub_env():
+    """On NEXT_STEP's reset step a sub-env's action is ignored (as SyncVectorEnv ignores it):
+    a NaN there neither raises nor changes any output."""
+    outs = []
+    for bad in (0.0, np.nan):
+        envs = gym.make_vec(
+            "TvcGym/Hover-v0", num_envs=2, overrides=SHORT, autoreset_mode=AutoresetMode.NEXT_STEP
+        )
+        envs.reset(seed=0)
+        actions = np.zeros((2, 4), np.float32)
+        actions[0] = 1.0
+        for _ in range(200):
+            _, _, terminated, truncated, _ = envs.step(actions)
+            if terminated[0] or truncated[0]:
+                break
+        assert terminated[0] or truncated[0]
+        actions[0] = bad
+        outs.append(envs.step(actions))
+    assert_same(outs[0], outs[1])
+    assert outs[1][1][0] == 0.0 and not outs[1][2][0]  # the reset step's reward and flag
+
+
 def test_autoreset_mode_by_name_and_bad_mode():
     envs = gym.make_vec("TvcGym/Hover-v0", num_envs=2, autoreset_mode="NextStep")
     assert envs.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
