@@ -82,11 +82,13 @@ class NormalizedPolicy(PolicyController):
     def __init__(
         self, policy: Any, normalizer: Any | None = None, deterministic: bool = True,
         columns: np.ndarray | None = None, integrator: Any | None = None,
+        privileged: Any | None = None,
     ) -> None:  # fmt: skip
         super().__init__(policy, deterministic)
         self.normalizer = normalizer
         self.columns = columns
         self.integrator = integrator
+        self.privileged = privileged
 
     def reset(self, num_envs: int, info: Mapping[str, Any] | None = None) -> None:
         """Record N; zero the observed integrals (``model.json``'s ``augment``) if any."""
@@ -98,13 +100,16 @@ class NormalizedPolicy(PolicyController):
         """(N, A) actions in [-1, 1] for raw (N, D) observations.
 
         Only ``columns`` of them if set; the integral block appended when the model was trained
-        with one.
+        with one; a zero privileged block appended for a model trained with a privileged critic
+        (its actor never reads it: ``tvc_gym.training.privileged``).
         """
         obs = np.asarray(observation, dtype=np.float32)
         if self.columns is not None:
             obs = obs[:, self.columns]
         if self.integrator is not None:
             obs = self.integrator.update(obs)
+        if self.privileged is not None:
+            obs = self.privileged.pad(obs)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs)
         return super().act(obs, info)
@@ -137,6 +142,7 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
         normalizer.training = False
     columns = None
     integrator = None
+    privileged = _model_privileged(path)
     if env is not None:
         columns = _model_columns(path, env)
         obs_shape = tuple(env.single_observation_space.shape)
@@ -145,6 +151,8 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
         integrator = _model_integrator(path, env)
         if integrator is not None:
             obs_shape = (obs_shape[0] + integrator.size,)
+        if privileged is not None:
+            obs_shape = (obs_shape[0] + privileged.size,)
         act_shape = tuple(env.single_action_space.shape)
         if tuple(model.observation_space.shape) != obs_shape:
             raise ValueError(
@@ -155,7 +163,25 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
             raise ValueError(
                 f"{path}: the model acts {model.action_space.shape}, the env {act_shape}"
             )
-    return NormalizedPolicy(model, normalizer, columns=columns, integrator=integrator)
+    return NormalizedPolicy(
+        model, normalizer, columns=columns, integrator=integrator, privileged=privileged
+    )
+
+
+def _model_privileged(path: Path) -> Any | None:
+    """The ``PrivilegedSpec`` of a model trained with a privileged critic (None without).
+
+    Raises:
+        ValueError: For a malformed ``critic`` record, naming ``model.json``.
+    """
+    from tvc_gym.training.privileged import PrivilegedSpec
+
+    meta = path.with_name(METADATA_FILE)
+    data = json.loads(meta.read_text()) if meta.is_file() else {}
+    try:
+        return PrivilegedSpec.from_json(data.get("critic"))
+    except ValueError as exc:
+        raise ValueError(f"{meta}: {exc}") from None
 
 
 def _model_integrator(path: Path, env: Any) -> Any | None:

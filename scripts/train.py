@@ -1,6 +1,7 @@
 """Train an SB3 agent (PPO, SAC, TD3) on a TVC-gym task from a recipe (``docs/training.md``).
 
-A thin wrapper of ``tvc-train`` (``tvc_gym.training.cli``, where the options are documented)::
+A thin wrapper of ``tvc-train`` (``tvc_gym.agents.cli.train``: the project's controllers registered
+as ``pretrain`` teachers, then ``tvc_gym.training.cli``, where the options are documented)::
 
     python scripts/train.py --config configs/train/ppo_attitude.yaml [--seed S] [--out DIR]
 """
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from tvc_gym.training.cli import main as _main
+from tvc_gym.agents.cli import train as _main
 
 
 def main(argv: list[str] | None = None) -> int:

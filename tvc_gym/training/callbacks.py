@@ -109,10 +109,12 @@ def is_better(
 class _FrozenNormalizedPolicy:
     """The training model behind a snapshot of the observation normalization (evaluation)."""
 
-    def __init__(self, model: Any, normalizer: Any | None, integrator: Any | None = None) -> None:
+    def __init__(self, model: Any, normalizer: Any | None, integrator: Any | None = None,
+                 privileged: Any | None = None) -> None:  # fmt: skip
         self.model = model
         self.normalizer = normalizer
         self.integrator = integrator
+        self.privileged = privileged
 
     def reset(self, num_envs: int, info: Any = None) -> None:
         """Zero the integrals (if augmented); otherwise stateless."""
@@ -124,6 +126,8 @@ class _FrozenNormalizedPolicy:
         obs = np.asarray(observation, dtype=np.float32)
         if self.integrator is not None:
             obs = self.integrator.update(obs)
+        if self.privileged is not None:
+            obs = self.privileged.pad(obs)
         if self.normalizer is not None and self.normalizer.norm_obs:
             obs = self.normalizer.normalize_obs(obs)
         action, _ = self.model.predict(obs, deterministic=True)
@@ -149,6 +153,8 @@ class EvaluationCallback(BaseCallback):
         best_failure_rate: Failure rate of the best model so far (resume).
         augment: The recipe's ``IntegralSpec`` (``tvc_gym.training.augment``) or None; recorded
             in ``model.json`` and applied to the evaluation's observations.
+        privileged: The training env's ``PrivilegedSpec`` (``tvc_gym.training.privileged``) or
+            None; recorded in ``model.json`` (``critic``); the actor is flown alone.
     """
 
     def __init__(
@@ -156,7 +162,7 @@ class EvaluationCallback(BaseCallback):
         env_id: str, record_every: int = 0, record_episodes: int = 1,
         best_return: float = -np.inf, evaluations: int = 0, start_wall_s: float = 0.0,
         best_by: str = "failure_rate", best_failure_rate: float = np.inf,
-        augment: Any | None = None,
+        augment: Any | None = None, privileged: Any | None = None,
     ) -> None:  # fmt: skip
         if best_by not in ("failure_rate", "return"):
             raise ValueError(f"best_by must be 'failure_rate' or 'return', got {best_by!r}")
@@ -169,7 +175,12 @@ class EvaluationCallback(BaseCallback):
         self.env_id = env_id
         self.observation = observation_metadata(eval_env)
         self.augment = augment
-        self.meta_extra = {"augment": augment.to_json()} if augment is not None else {}
+        self.privileged = privileged
+        self.meta_extra: dict[str, Any] = {}
+        if augment is not None:
+            self.meta_extra["augment"] = augment.to_json()
+        if privileged is not None:
+            self.meta_extra["critic"] = privileged.to_json()
         self.record_every = int(record_every)
         self.record_episodes = int(record_episodes)
         self.best_return = float(best_return)
@@ -212,7 +223,7 @@ class EvaluationCallback(BaseCallback):
 
             layout = getattr(self.eval_env, "unwrapped", self.eval_env).observation_layout
             integrator = Integrator(self.augment, augment_columns(layout, self.augment.fields))
-        agent = _FrozenNormalizedPolicy(self.model, stats, integrator)
+        agent = _FrozenNormalizedPolicy(self.model, stats, integrator, self.privileged)
         hook = None
         self.evaluations += 1
         if self.record_every and self.evaluations % self.record_every == 0:

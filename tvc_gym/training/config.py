@@ -16,7 +16,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, Strict
 
 from tvc_gym.config.base import FrozenModel, parse_model
-from tvc_gym.config.reading import load_yaml
+from tvc_gym.config.reading import ConfigError, format_problem, load_yaml
 
 __all__ = [
     "ALGORITHMS",
@@ -66,6 +66,11 @@ class PolicySection(FrozenModel):
     )
     activation: Literal["tanh", "relu", "elu"] = "tanh"
     log_std_init: Real = Field(default=-0.5, ge=-5.0, le=2.0, description="PPO only")
+    critic: Literal["observed", "privileged"] = Field(
+        default="observed",
+        description="PPO only. privileged: the critic also sees the true state and the episode's "
+        "randomized parameters (asymmetric actor-critic, tvc_gym.training.privileged)",
+    )
 
 
 class PPOParams(FrozenModel):
@@ -149,6 +154,23 @@ class AugmentSection(FrozenModel):
     integral_clip: Real = Field(default=0.5, gt=0.0, le=1000.0, description="[unit s] bound")
 
 
+class PretrainSection(FrozenModel):
+    """Warm start by behaviour cloning of a registered controller (``tvc_gym.training.pretrain``).
+
+    ``teacher`` null: off (the default).
+    """
+
+    teacher: str | None = Field(default=None, description="a registered agent name (pid, lqr)")
+    rows: Int = Field(default=256, ge=1, le=65536, description="demonstration episodes")
+    noise_std: Real = Field(default=0.05, ge=0.0, le=1.0, description="[-] applied-action noise")
+    epochs: Int = Field(default=10, ge=1, le=1000)
+    batch_size: Int = Field(default=4096, ge=1, le=1_000_000)
+    learning_rate: Real = Field(default=1e-3, gt=0.0, le=1.0)
+    critic_warmup_updates: Int = Field(
+        default=10, ge=0, le=100_000, description="PPO updates with the actor frozen"
+    )
+
+
 class CurriculumSection(FrozenModel):
     """Reward curriculum (``tvc_gym.training.curriculum``).
 
@@ -199,6 +221,7 @@ class TrainConfig(FrozenModel):
     policy: PolicySection = PolicySection()
     augment: AugmentSection = AugmentSection()
     curriculum: CurriculumSection = CurriculumSection()
+    pretrain: PretrainSection = PretrainSection()
     hyperparameters: dict[str, Any] = Field(
         default_factory=dict, json_schema_extra={"allowed": "the algorithm's hyperparameters"}
     )
@@ -220,6 +243,18 @@ def parse_train_config(data: Any, origin: str | Path | None = None) -> TrainConf
         ConfigError: Listing every problem by dotted key (hyperparameters included).
     """
     config = parse_model(TrainConfig, data, origin, expected="a recipe mapping")
+    if config.pretrain.teacher is not None and config.algorithm != "ppo":
+        problem = format_problem(
+            "pretrain.teacher", f"a warm start needs algorithm ppo (got {config.algorithm})",
+            "null", config.pretrain.teacher,
+        )  # fmt: skip
+        raise ConfigError([problem], origin)
+    if config.policy.critic != "observed" and config.algorithm != "ppo":
+        problem = format_problem(
+            "policy.critic", f"a privileged critic needs algorithm ppo (got {config.algorithm})",
+            "'observed'", config.policy.critic,
+        )  # fmt: skip
+        raise ConfigError([problem], origin)
     algorithm = ALGORITHMS[config.algorithm]
     parse_model(algorithm, config.hyperparameters, origin, prefix="hyperparameters")
     return config

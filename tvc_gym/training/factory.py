@@ -16,7 +16,13 @@ import numpy as np
 from tvc_gym.config.merge import deep_merge
 from tvc_gym.training.config import TrainConfig
 
-__all__ = ["env_overrides", "make_model", "make_training_env"]
+__all__ = [
+    "env_overrides",
+    "make_model",
+    "make_training_env",
+    "privileged_spec",
+    "training_privileged_spec",
+]
 
 
 def env_overrides(config: TrainConfig, evaluation: bool = False) -> dict[str, Any]:
@@ -44,10 +50,20 @@ def integral_spec(config: TrainConfig, env: Any):
     return IntegralSpec(fields=tuple(aug.integral_fields), clip=aug.integral_clip, dt=dt)
 
 
+def privileged_spec(config: TrainConfig, env: Any):
+    """The recipe's ``PrivilegedSpec`` for ``env`` (None unless ``policy.critic: privileged``)."""
+    if config.policy.critic != "privileged":
+        return None
+    from tvc_gym.training.privileged import PrivilegedSpec
+
+    return PrivilegedSpec.for_env(env)
+
+
 def make_training_env(config: TrainConfig):
     """``VecNormalize(VecMonitor(Sb3VecEnv(...)))`` seeded with ``config.seed``.
 
-    With ``augment.integral_fields``, ``IntegralVecEnv`` sits between monitor and normalization.
+    With ``augment.integral_fields``, ``IntegralVecEnv`` sits between monitor and normalization;
+    with ``policy.critic: privileged``, ``PrivilegedVecEnv`` after it (the block comes last).
     """
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
@@ -64,6 +80,11 @@ def make_training_env(config: TrainConfig):
     if spec is not None:
         layout = getattr(env, "unwrapped", env).observation_layout
         monitored = IntegralVecEnv(monitored, spec, layout)
+    privileged = privileged_spec(config, env)
+    if privileged is not None:
+        from tvc_gym.training.privileged import PrivilegedVecEnv
+
+        monitored = PrivilegedVecEnv(monitored, venv, privileged)
     return VecNormalize(
         monitored, norm_obs=norm.observations, norm_reward=norm.rewards,
         clip_obs=norm.clip_observations, clip_reward=norm.clip_rewards, gamma=gamma,
@@ -104,10 +125,18 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
         "verbose": 0,
     }  # fmt: skip
     if config.algorithm == "ppo":
-        kwargs = {
-            "net_arch": {"pi": list(policy.net_arch), "vf": list(policy.net_arch)},
-            "activation_fn": activation, "log_std_init": policy.log_std_init,
-        }  # fmt: skip
+        kwargs = {"activation_fn": activation, "log_std_init": policy.log_std_init}
+        if policy.critic == "privileged":
+            from tvc_gym.training.privileged import PrivilegedActorCriticPolicy, PrivilegedVecEnv
+
+            wrapper = _find_wrapper(venv, PrivilegedVecEnv)
+            if wrapper is None:
+                raise ValueError("policy.critic: privileged needs make_training_env's env chain")
+            block = wrapper.spec.size
+            kwargs.update(net_arch=list(policy.net_arch),
+                          actor_size=venv.observation_space.shape[0] - block)  # fmt: skip
+            return PPO(PrivilegedActorCriticPolicy, venv, policy_kwargs=kwargs, **params, **common)
+        kwargs["net_arch"] = {"pi": list(policy.net_arch), "vf": list(policy.net_arch)}
         return PPO("MlpPolicy", venv, policy_kwargs=kwargs, **params, **common)
     kwargs = {"net_arch": list(policy.net_arch), "activation_fn": activation}
     if config.algorithm == "sac":
@@ -116,6 +145,24 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
     size = venv.action_space.shape[0]
     noise = NormalActionNoise(np.zeros(size), std * np.ones(size)) if std > 0 else None
     return TD3("MlpPolicy", venv, policy_kwargs=kwargs, action_noise=noise, **params, **common)
+
+
+def _find_wrapper(venv: Any, cls: type) -> Any | None:
+    """The ``cls`` wrapper in an SB3 VecEnv chain (None if it has none)."""
+    node = venv
+    while node is not None:
+        if isinstance(node, cls):
+            return node
+        node = getattr(node, "venv", None)
+    return None
+
+
+def training_privileged_spec(model: Any) -> Any | None:
+    """The ``PrivilegedSpec`` of ``model``'s training env (None: its critic is not privileged)."""
+    from tvc_gym.training.privileged import PrivilegedVecEnv
+
+    wrapper = _find_wrapper(model.get_env(), PrivilegedVecEnv)
+    return None if wrapper is None else wrapper.spec
 
 
 def load_model(config: TrainConfig, path: str, venv: Any, tensorboard_log: str | None = None):

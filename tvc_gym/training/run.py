@@ -45,6 +45,7 @@ from tvc_gym.training.factory import (
     make_model,
     make_training_env,
     make_vector_env,
+    training_privileged_spec,
 )
 
 __all__ = ["TENSORBOARD_MESSAGE", "package_versions", "resume", "tensorboard_available", "train"]
@@ -98,9 +99,17 @@ def _setup(config: TrainConfig, run_dir: Path, model: Any, log: Callable[[str], 
 
 def _run(
     config: TrainConfig, run_dir: Path, model: Any, state: dict[str, Any],
-    log: Callable[[str], None], progress: bool,
+    log: Callable[[str], None], progress: bool, warm: bool = False,
 ) -> Any:  # fmt: skip
     _setup(config, run_dir, model, log)
+    pretrained = None
+    pretrain_started = time.perf_counter()
+    cpu_started = time.process_time()
+    if warm and config.pretrain.teacher is not None:
+        from tvc_gym.training.pretrain import warm_start
+
+        pretrained = warm_start(config, model, log)
+    pretrain_s = time.perf_counter() - pretrain_started
     ev = config.evaluation
     eval_env = make_vector_env(config, ev.episodes, evaluation=True)
     evaluation = EvaluationCallback(
@@ -109,10 +118,9 @@ def _run(
         best_return=state.get("best_return", float("-inf")),
         evaluations=state.get("evaluations", 0), start_wall_s=state.get("wall_s", 0.0),
         best_by=ev.best_by, best_failure_rate=state.get("best_failure_rate", float("inf")),
-        augment=integral_spec(config, eval_env),
+        augment=integral_spec(config, eval_env), privileged=training_privileged_spec(model),
     )  # fmt: skip
-    started = time.perf_counter()
-    cpu_started = time.process_time()
+    started = pretrain_started  # the wall-clock and CPU of the session include the warm start
 
     def counters() -> dict[str, Any]:
         return {
@@ -126,6 +134,10 @@ def _run(
     checkpoint = CheckpointCallback(run_dir, ck.every_steps, ck.keep, ck.replay_buffer, counters)
     timing = TimingCallback(evaluation)
     callbacks = [evaluation, checkpoint, timing]
+    if pretrained is not None and config.pretrain.critic_warmup_updates > 0:
+        from tvc_gym.training.pretrain import CriticWarmup
+
+        callbacks.insert(0, CriticWarmup(config.pretrain.critic_warmup_updates))
     if config.curriculum.steps > 0:
         from tvc_gym.training.curriculum import RewardCurriculum
 
@@ -175,7 +187,8 @@ def _run(
         "wall_s_total": round(state.get("wall_s", 0.0) + wall, 1),
         "steps_per_s_this_session": round(done / max(wall, 1e-9), 1),
         "cpu_s_this_session": round(time.process_time() - cpu_started, 1),
-        "time_split_s": timing.split(),
+        "time_split_s": {**timing.split(), "pretrain_s": round(pretrain_s, 2)},
+        "pretrain": pretrained,
         "best_eval_return": evaluation.best_return,
         "best_eval_failure_rate": evaluation.best_failure_rate,
         "last_evaluation": evaluation.last,
@@ -183,6 +196,23 @@ def _run(
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     eval_env.close()
     return summary
+
+
+def _check_teacher(config: TrainConfig) -> None:
+    """Raise ``ConfigError`` (key ``pretrain.teacher``) if the teacher is not a registered agent."""
+    teacher = config.pretrain.teacher
+    if teacher is None:
+        return
+    from tvc_gym.config.reading import ConfigError, format_problem
+    from tvc_gym.evaluation.registry import AgentError, agent_names, parse_agent
+
+    try:
+        parse_agent(teacher)
+    except AgentError as exc:
+        allowed = ", ".join(agent_names())
+        problem = format_problem("pretrain.teacher", f"not a registered agent ({exc})", allowed,
+                                 teacher)  # fmt: skip
+        raise ConfigError([problem]) from None
 
 
 def train(
@@ -198,6 +228,7 @@ def train(
 
     log = log or (lambda text: print(text, file=sys.stderr))
     run_dir = Path(run_dir)
+    _check_teacher(config)  # before anything is written
     if (run_dir / "config.yaml").exists():
         raise FileExistsError(
             f"{run_dir} already holds a run: continue it with --resume, or choose another --out"
@@ -213,7 +244,7 @@ def train(
     venv = make_training_env(config)
     model = make_model(config, venv)
     try:
-        return _run(config, run_dir, model, {}, log, progress)
+        return _run(config, run_dir, model, {}, log, progress, warm=True)
     finally:
         venv.close()
 

@@ -16,7 +16,8 @@ the time limit rather than a termination (so PPO bootstraps it). A gymnasium vec
 
 Per-env info dicts stay small (they are built every step): only finished envs get
 ``terminal_observation`` and ``TimeLimit.truncated`` (SB3 reads them only for finished envs),
-plus the keys named in ``info_keys`` for every env.
+plus the keys named in ``info_keys`` for every env. The vector env's own (batched) infos of the
+last reset or step stay readable as ``last_infos`` (e.g. for ``training.privileged``).
 """
 
 from __future__ import annotations
@@ -54,6 +55,7 @@ class Sb3VecEnv(VecEnv):
         self.venv = venv
         self.info_keys = tuple(info_keys)
         self.step_seconds = 0.0  # wall-clock spent in step_wait (training's time split)
+        self.last_infos: dict[str, Any] = {}  # the vector env's infos of the last reset or step
         self._actions: np.ndarray | None = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
         self.reset_infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
@@ -64,6 +66,7 @@ class Sb3VecEnv(VecEnv):
         seed = None if all(s is None for s in seeds) else seeds
         options = self._options[0] if self._options and self._options[0] else None
         obs, infos = self.venv.reset(seed=seed, options=options)
+        self.last_infos = infos
         self.reset_infos = self._per_env(infos, np.ones(self.num_envs, dtype=np.bool_))
         self._reset_seeds()
         self._reset_options()
@@ -77,6 +80,7 @@ class Sb3VecEnv(VecEnv):
         """Step the vector env; convert to SB3's (obs, rewards, dones, infos)."""
         started = time.perf_counter()
         obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
+        self.last_infos = infos
         dones = terminated | truncated
         out = self._per_env(infos, dones)
         if dones.any():
