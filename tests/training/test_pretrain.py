@@ -105,13 +105,18 @@ def test_critic_warmup_freezes_the_actor_then_lets_it_learn():
     venv = make_training_env(config)
     model = make_model(config, venv)
 
+    critic_names = ("mlp_extractor.value_net", "value_net")
+
+    def params(of_critic: bool):
+        named = model.policy.named_parameters()
+        return torch.cat([p.detach().flatten().clone() for n, p in named
+                          if n.startswith(critic_names) == of_critic])  # fmt: skip
+
     def actor():
-        return torch.cat([p.detach().flatten().clone() for n, p in model.policy.named_parameters()
-                          if not n.startswith(("mlp_extractor.value_net", "value_net"))])  # fmt: skip
+        return params(False)
 
     def critic():
-        return torch.cat([p.detach().flatten().clone() for n, p in model.policy.named_parameters()
-                          if n.startswith(("mlp_extractor.value_net", "value_net"))])  # fmt: skip
+        return params(True)
 
     a0, c0 = actor(), critic()
     model.learn(512 * 2, callback=CriticWarmup(2))  # 2 updates, both in the warm-up
@@ -157,3 +162,25 @@ def test_a_warm_start_needs_ppo():
 
     with pytest.raises(ConfigError, match="pretrain.teacher"):
         parse_train_config({"algorithm": "td3", "total_steps": 10, "pretrain": {"teacher": "pid"}})
+
+
+def test_held_statistics_keep_the_actors_columns_and_pickle():
+    import pickle
+
+    from tvc_gym.training.pretrain import HeldRunningMeanStd
+
+    rms = HeldRunningMeanStd(2, shape=(3,))
+    rms.mean[:] = [1.0, 2.0, 3.0]
+    rms.var[:] = [4.0, 5.0, 6.0]
+    rms.count = 10.0
+    data = np.random.default_rng(0).normal(size=(1000, 3)) * 3.0 + 7.0
+    rms.update(data)
+    np.testing.assert_array_equal(rms.mean[:2], [1.0, 2.0])
+    np.testing.assert_array_equal(rms.var[:2], [4.0, 5.0])
+    # the running column: the pooled moments of the two samples (closed form)
+    n0, n1 = 10.0, 1000.0
+    pooled = (n0 * 3.0 + n1 * data[:, 2].mean()) / (n0 + n1)
+    assert rms.mean[2] == pytest.approx(pooled)
+    again = pickle.loads(pickle.dumps(rms.copy()))
+    assert isinstance(again, HeldRunningMeanStd) and again.held == 2
+    np.testing.assert_array_equal(again.mean, rms.mean)

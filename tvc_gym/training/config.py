@@ -90,6 +90,12 @@ class PPOParams(FrozenModel):
     vf_coef: Real = Field(default=0.5, ge=0.0, le=10.0)
     max_grad_norm: Real = Field(default=0.5, gt=0.0, le=100.0)
     target_kl: Real | None = Field(default=None, gt=0.0, le=10.0)
+    use_sde: bool = Field(
+        default=False, description="generalized state-dependent exploration (temporally correlated)"
+    )
+    sde_sample_freq: Int = Field(
+        default=-1, ge=-1, le=100000, description="steps between gSDE noise draws (-1: per rollout)"
+    )
 
 
 class _OffPolicyParams(FrozenModel):

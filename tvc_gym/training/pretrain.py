@@ -17,7 +17,12 @@ algorithm of its own; the RL algorithm is SB3's PPO.
   *DART: Noise Injection for Robust Imitation Learning*, CoRL 2017), so the data also covers
   the small deviations the student will make. Steps after a row's episode ended are dropped.
 - **Normalization.** The training env's ``VecNormalize`` observation statistics are set from the
-  data, so the fitted actor sees the inputs PPO will give it.
+  data and then *held* for the actor's columns (``HeldRunningMeanStd``): the fitted actor keeps
+  seeing the inputs it was fitted on. (Left running, the statistics drift with the student's
+  own, noisier flights, the same weights see other inputs, fly worse, and the drift feeds on
+  itself: runs with running statistics crashed every evaluation episode within 0.6 M steps,
+  with the actor still frozen. ``docs/training.md``.) Columns after the actor's (a privileged
+  critic's block) keep running.
 - **Fit.** Adam on the mean squared error between the actor's mean and the teacher's clipped
   action, ``epochs`` passes of ``batch_size``, from the recipe's seed (reproducible).
 - **Critic warm-up.** The critic is untrained at the start of PPO; its first advantages would
@@ -35,11 +40,13 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 __all__ = [
     "SEED_OFFSET",
     "CriticWarmup",
     "Demonstrations",
+    "HeldRunningMeanStd",
     "behaviour_clone",
     "collect_demonstrations",
 ]
@@ -110,16 +117,18 @@ def behaviour_clone(
     venv = model.get_env()
     x = demos.x.astype(np.float64)
     width = x.shape[1]
+    padded = np.concatenate(
+        [x, np.zeros((x.shape[0], model.observation_space.shape[0] - width))], axis=1
+    )
     rms = getattr(venv, "obs_rms", None)
+    inputs = padded
     if rms is not None and getattr(venv, "norm_obs", False):
-        rms.mean[:width] = x.mean(axis=0)
-        rms.var[:width] = x.var(axis=0)
-        rms.count = float(x.shape[0])
-        pad = rms.mean.shape[0] - width
-        inputs = venv.normalize_obs(np.concatenate([x, np.zeros((x.shape[0], pad))], axis=1))
-    else:
-        inputs = np.concatenate([x, np.zeros((x.shape[0], model.observation_space.shape[0] - width))],
-                                axis=1)  # fmt: skip
+        held = HeldRunningMeanStd(width, shape=rms.mean.shape)
+        held.mean[:width] = x.mean(axis=0)
+        held.var[:width] = x.var(axis=0)
+        held.count = float(x.shape[0])
+        venv.obs_rms = held
+        inputs = venv.normalize_obs(padded)
     policy = model.policy
     params = [p for name, p in policy.named_parameters() if _actor_parameter(name)]
     optimizer = torch.optim.Adam(params, lr=learning_rate)
@@ -143,6 +152,29 @@ def behaviour_clone(
         losses.append(total / count)
     policy.set_training_mode(False)
     return losses
+
+
+class HeldRunningMeanStd(RunningMeanStd):
+    """SB3 ``RunningMeanStd`` whose first ``held`` columns never change (the others run).
+
+    Picklable like its base, so ``vecnormalize.pkl`` saves and reloads it.
+    """
+
+    def __init__(self, held: int, epsilon: float = 1e-4, shape: tuple[int, ...] = ()) -> None:
+        super().__init__(epsilon, shape)
+        self.held = int(held)
+
+    def update_from_moments(self, batch_mean, batch_var, batch_count) -> None:
+        """The running update for the columns after ``held``."""
+        mean, var = self.mean[: self.held].copy(), self.var[: self.held].copy()
+        super().update_from_moments(batch_mean, batch_var, batch_count)
+        self.mean[: self.held], self.var[: self.held] = mean, var
+
+    def copy(self) -> HeldRunningMeanStd:
+        """A copy (the same held columns)."""
+        new = HeldRunningMeanStd(self.held, shape=self.mean.shape)
+        new.mean, new.var, new.count = self.mean.copy(), self.var.copy(), float(self.count)
+        return new
 
 
 def _actor_parameter(name: str) -> bool:
