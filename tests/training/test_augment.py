@@ -33,9 +33,24 @@ def test_integrator_sums_clips_and_restarts():
     assert out[1, 2] == pytest.approx(-0.05)
 
 
+def test_gated_integrator_integrates_only_small_errors():
+    # conditional integration: |e| <= gate integrates, a larger error adds nothing
+    spec = IntegralSpec(fields=("x",), clip=1.0, dt=0.01, gate=0.05)
+    integ = Integrator(spec, np.array([0, 1]))
+    obs = np.array([[0.04, 0.2], [-0.05, -0.06]])
+    out = integ.update(obs)
+    np.testing.assert_allclose(out[:, 2:], [[0.0004, 0.0], [-0.0005, 0.0]], rtol=1e-6)
+    out = integ.update(obs)
+    np.testing.assert_allclose(out[:, 2:], [[0.0008, 0.0], [-0.001, 0.0]], rtol=1e-6)
+    assert IntegralSpec.from_json(spec.to_json()) == spec
+    with pytest.raises(ValueError, match="augment.integral.gate"):
+        IntegralSpec.from_json({"integral": {"fields": ["a"], "clip": 1.0, "dt": 0.01, "gate": 0}})
+
+
 def test_spec_json_round_trip_and_errors():
     spec = IntegralSpec(fields=("attitude_error_rad",), clip=0.3, dt=0.01)
     assert IntegralSpec.from_json(spec.to_json()) == spec
+    assert "gate" not in spec.to_json()["integral"]  # the shipped models' records are unchanged
     assert IntegralSpec.from_json(None) is None
     with pytest.raises(ValueError, match="augment.integral.clip"):
         IntegralSpec.from_json({"integral": {"fields": ["a"], "dt": 0.01}})

@@ -6,11 +6,14 @@ classical fix is integral action; here the policy *observes* the integral of its
 attitude error, computed outside the env from the observations alone (the env, its kernels and
 its default behaviour are untouched, and the integral needs no privileged data):
 
-    I_0 = e_0 dt,   I_k = clip(I_k-1 + e_k dt, -clip, clip)
+    I_0 = g(e_0) dt,   I_k = clip(I_k-1 + g(e_k) dt, -clip, clip)
 
 per episode (zeroed at every reset), where ``e`` are the observation columns of ``fields`` (e.g.
-``attitude_error_rad``) and ``dt`` the env's control step. The augmented observation is
-``[obs, I]``. The same ``Integrator`` runs in training (``IntegralVecEnv``, an SB3
+``attitude_error_rad``), ``dt`` the env's control step and ``g`` the identity, or with a
+``gate`` the conditional integration of classical anti-windup (Astrom & Hagglund, *Advanced PID
+Control*, 2006, sec. 3.5): ``g(e) = e`` where ``|e| <= gate`` and 0 elsewhere, per column, so a
+large step does not wind the integral up while the error is being closed. The augmented
+observation is ``[obs, I]``. The same ``Integrator`` runs in training (``IntegralVecEnv``, an SB3
 ``VecEnvWrapper`` between ``VecMonitor`` and ``VecNormalize``), in the training evaluation and in
 ``tvc_gym.agents.policy.load_policy`` (``model.json``'s ``augment`` record), so a saved model is
 flown exactly as it was trained.
@@ -32,15 +35,23 @@ __all__ = ["IntegralSpec", "IntegralVecEnv", "Integrator", "augment_columns"]
 
 @dataclass(frozen=True)
 class IntegralSpec:
-    """What to integrate: observation ``fields`` (names), ``clip`` [field unit x s], ``dt`` [s]."""
+    """What to integrate, and how (module docstring).
+
+    ``fields`` (observation field names), ``clip`` [field unit x s], ``dt`` [s], ``gate`` [field
+    unit] (None: integrate every error).
+    """
 
     fields: tuple[str, ...]
     clip: float = 0.5
     dt: float = 0.01
+    gate: float | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """The ``model.json`` record."""
-        return {"integral": {"fields": list(self.fields), "clip": self.clip, "dt": self.dt}}
+        """The ``model.json`` record (``gate`` only when set: older records stay valid)."""
+        record: dict[str, Any] = {"fields": list(self.fields), "clip": self.clip, "dt": self.dt}
+        if self.gate is not None:
+            record["gate"] = self.gate
+        return {"integral": record}
 
     @classmethod
     def from_json(cls, record: Mapping[str, Any] | None) -> IntegralSpec | None:
@@ -65,7 +76,12 @@ class IntegralSpec:
             raise ValueError(f"augment.integral.clip: must be > 0, got {clip}")
         if not dt > 0.0:
             raise ValueError(f"augment.integral.dt: must be > 0, got {dt}")
-        return cls(fields=fields, clip=clip, dt=dt)
+        gate = integral.get("gate")
+        if gate is not None:
+            gate = float(gate)
+            if not gate > 0.0:
+                raise ValueError(f"augment.integral.gate: must be > 0, got {gate}")
+        return cls(fields=fields, clip=clip, dt=dt, gate=gate)
 
 
 def augment_columns(layout: Any, fields: Sequence[str]) -> np.ndarray:
@@ -112,9 +128,15 @@ class Integrator:
             self.reset(obs.shape[0])
         if restart is not None and np.any(restart):
             self.value[np.asarray(restart, dtype=bool)] = 0.0
-        self.value += obs[:, self.columns] * self.spec.dt
-        np.clip(self.value, -self.spec.clip, self.spec.clip, out=self.value)
+        self.value = self.advanced(self.value, obs)
         return self.append(obs, self.value)
+
+    def advanced(self, value: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """``clip(value + g(e) dt)`` for rows ``obs`` (module docstring), a new array."""
+        error = np.asarray(obs)[:, self.columns]
+        if self.spec.gate is not None:
+            error = np.where(np.abs(error) <= self.spec.gate, error, 0.0)
+        return np.clip(value + error * self.spec.dt, -self.spec.clip, self.spec.clip)
 
     @staticmethod
     def append(obs: np.ndarray, value: np.ndarray) -> np.ndarray:
@@ -167,11 +189,6 @@ class IntegralVecEnv(_vec_env_wrapper()):
             for i in np.flatnonzero(dones):
                 final = infos[i].get("terminal_observation")
                 if final is not None:
-                    value = np.clip(
-                        integ.value[i] + final[integ.columns] * integ.spec.dt,
-                        -integ.spec.clip, integ.spec.clip,
-                    )  # fmt: skip
-                    infos[i]["terminal_observation"] = Integrator.append(
-                        final[None, :], value[None, :]
-                    )[0]
+                    value = integ.advanced(integ.value[i : i + 1], final[None, :])
+                    infos[i]["terminal_observation"] = Integrator.append(final[None, :], value)[0]
         return integ.update(obs, restart=dones), rewards, dones, infos

@@ -158,6 +158,10 @@ class AugmentSection(FrozenModel):
         default=(), max_length=8, description="observation fields integrated (attitude_error_rad)"
     )
     integral_clip: Real = Field(default=0.5, gt=0.0, le=1000.0, description="[unit s] bound")
+    integral_gate: Real | None = Field(
+        default=None, gt=0.0, le=1000.0,
+        description="[unit] integrate only errors with |e| <= gate (conditional integration)",
+    )  # fmt: skip
 
 
 class PretrainSection(FrozenModel):

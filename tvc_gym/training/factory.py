@@ -47,7 +47,8 @@ def integral_spec(config: TrainConfig, env: Any):
     if not aug.integral_fields:
         return None
     dt = float(getattr(env, "unwrapped", env).control_dt_s)
-    return IntegralSpec(fields=tuple(aug.integral_fields), clip=aug.integral_clip, dt=dt)
+    return IntegralSpec(fields=tuple(aug.integral_fields), clip=aug.integral_clip, dt=dt,
+                        gate=aug.integral_gate)  # fmt: skip
 
 
 def privileged_spec(config: TrainConfig, env: Any):
