@@ -68,7 +68,7 @@ def test_block_follows_states_parameters_and_terminal_states():
         obs[:, width : width + len(PRIVILEGED_STATE_NAMES)],
         privileged_state(raw["state"]).astype(np.float32),
     )
-    params = np.stack([raw["episode"]["parameters"][n] for n in names], axis=1)
+    params = np.stack([raw["episode_record"]["parameters"][n] for n in names], axis=1)
     np.testing.assert_allclose(obs[:, width + len(PRIVILEGED_STATE_NAMES) :], params, rtol=1e-6)
     ends = 0
     rng = np.random.default_rng(0)
@@ -92,7 +92,7 @@ def test_block_follows_states_parameters_and_terminal_states():
             np.testing.assert_array_equal(
                 terminal[width + len(PRIVILEGED_STATE_NAMES) :], previous_params[i]
             )
-            new = np.array([raw["episode"]["parameters"][n][i] for n in names])
+            new = np.array([raw["episode_record"]["parameters"][n][i] for n in names])
             np.testing.assert_allclose(obs[i, width + len(PRIVILEGED_STATE_NAMES) :], new,
                                        rtol=1e-6)  # fmt: skip
             assert not np.allclose(new, previous_params[i])  # a new vehicle was drawn

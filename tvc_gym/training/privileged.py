@@ -9,11 +9,11 @@ advantages; the actor's inputs, and so the deployed policy, are unchanged.
 
 The training observation is ``[actor block, privileged block]``. The privileged block is, per
 row, from the vector env's ``info["state"]`` (``tvc_gym.physics.state``) and the episode record
-``info["episode"]["parameters"]``:
+``info["episode_record"]["parameters"]``:
 
     altitude [m] (-position_d), velocity_body [m/s] (3), q_body_to_ned (4), omega_body [rad/s]
     (3), rotor_speed [rad/s], servo_output [rad] (6), then each randomized parameter
-    (``episode.parameters``, in the env's order; none without randomization).
+    (``episode_record.parameters``, in the env's order; none without randomization).
 
 A finished row's ``terminal_observation`` carries the block of its terminal state
 (``info["final_info"]["state"]``) and of the episode that ended, so a truncated episode is
@@ -152,7 +152,7 @@ class PrivilegedVecEnv(VecEnvWrapper):
         """Keep the randomized parameters of the episodes that start in ``infos``."""
         if not self._parameters:
             return
-        episode = infos["episode"]
+        episode = infos["episode_record"]
         started = np.asarray(episode["_parameters"], dtype=bool)
         for j, name in enumerate(self._parameters):
             values = np.asarray(episode["parameters"][name], dtype=np.float64)
