@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml setup.py
 	$(BIN)/python -m pip install --upgrade pip
 	# torch first, pinned: a local CPU wheel on this machine kind (an unpinned torch pulls a CUDA build).
 	$(BIN)/python -m pip install torch==2.13.0
-	$(BIN)/python -m pip install -e '.[dev]'
+	$(BIN)/python -m pip install -e '.[dev,export]'
 	touch $(STAMP)
 
 install: $(STAMP)

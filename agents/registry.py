@@ -1,7 +1,8 @@
 """Wire the controllers of ``tvc_gym.agents`` into the evaluation engine by name.
 
 Importing this module registers ``pid``, ``lqr`` and ``mpc`` (``register_agent``) and the SB3
-model loader for ``NAME=path/to/model.zip`` specs (``register_model_loader``) with
+model loader for ``NAME=path/to/model.zip`` specs (and ``NAME=OUT.onnx`` / ``NAME=DIR``, the
+exports of ``tvc-export``) (``register_model_loader``) with
 ``tvc_gym.evaluation.registry``. The dependency points one way, agents -> evaluation: the engine
 never imports this package, and ``tvc-evaluate`` (``tvc_gym.agents.cli``) imports this module
 before it parses ``--agents``.
@@ -43,7 +44,16 @@ def build_mpc(env: Any) -> Any:
 
 
 def load_model(path: Path, env: Any) -> Any:
-    """A saved SB3 model as a controller (``tvc_gym.agents.policy.load_policy``)."""
+    """A saved model as a controller, by its path.
+
+    ``OUT.onnx`` or a C export directory (``tvc-export``): ``tvc_gym.agents.exported``; anything
+    else: an SB3 ``.zip`` (``tvc_gym.agents.policy.load_policy``).
+    """
+    path = Path(path)
+    if path.is_dir() or path.suffix == ".onnx":
+        from tvc_gym.agents.exported import load_exported
+
+        return load_exported(path, env)
     from tvc_gym.agents.policy import load_policy
 
     return load_policy(path, env)

@@ -112,7 +112,7 @@ def test_installed_wheel_runs_outside_the_checkout(installed, tmp_path):
     """``import tvc_gym``, both ids step, ``tvc-evaluate`` writes its JSON: from a foreign cwd."""
     _, site = installed
     assert (site / "bin" / "tvc-evaluate").is_file()
-    for name in ("tvc-train", "tvc-simulate", "tvc-sysid"):
+    for name in ("tvc-train", "tvc-simulate", "tvc-sysid", "tvc-export"):
         assert (site / "bin" / name).is_file(), name
     work = tmp_path / "work"
     work.mkdir()

@@ -183,7 +183,10 @@ def _model_factory(path: Path) -> AgentFactory:
 
 
 def parse_agent(spec: str) -> AgentSpec:
-    """Parse one spec: a registered name (``zero``, ``pid``) or ``NAME=path/to/model.zip``.
+    """Parse one spec: a registered name (``zero``, ``pid``) or ``NAME=path``.
+
+    ``path``: a model file (``model.zip``, an exported ``OUT.onnx``) or a C export directory
+    (``tvc-export --c DIR``); the registered model loader tells them apart.
 
     Raises:
         AgentError: For an unknown name, a bad label, a missing model file, or a model spec with
@@ -199,7 +202,7 @@ def parse_agent(spec: str) -> AgentSpec:
             )
         if name in _AGENTS:
             raise AgentError(f"agent label {name!r} is a registered agent name; choose another")
-        if not model.is_file():
+        if not model.exists():
             raise AgentError(f"agent {name!r}: model file {str(model)!r} not found")
         if not _MODEL_LOADERS:
             raise AgentError(
