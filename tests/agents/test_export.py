@@ -107,6 +107,10 @@ def test_onnx_graph_io_and_spec(exported):
     header = (c_dir / C_HEADER).read_text()
     assert "#define TVC_POLICY_OBS_SIZE 19" in header
     assert "#define TVC_POLICY_STATE_SIZE 3" in header
+    for f in obs["fields"]:  # the header's field offsets are the spec's (and the env's) slices
+        name = f"TVC_OBS_{f['name'].upper()}"
+        assert f"#define {name} {f['slice'][0]} " in header
+        assert f"#define {name}_SIZE {f['size']}\n" in header
 
 
 def test_c_export_is_c99_with_math_h_only_and_a_c_main_reproduces_it(exported, tmp_path):
@@ -177,7 +181,8 @@ SAC_TRUE_SUBSET = {
 PPO_PRIVILEGED_GATED = {
     "algorithm": "ppo", "total_steps": 1024, "seed": 1,
     "env": {"id": "TvcGym/AttitudeTracking-v0", "num_envs": 8,
-            "overrides": {"randomization": "eval"}},
+            "overrides": {"randomization": "eval",
+                          "sensors": {"imu": {"gyro": {"rate_hz": 50.0, "latency_samples": 1}}}}},
     "policy": {"net_arch": [16], "critic": "privileged"},
     "augment": {"integral_fields": ["attitude_error_rad"], "integral_clip": 0.2,
                 "integral_gate": 0.05},
@@ -219,6 +224,8 @@ def test_privileged_critic_and_gated_integral_export(tmp_path):
     graph = extract_policy(model)
     assert graph.integral_gate == 0.05 and graph.state_size == 3
     onnx_path, c_dir = _export(model, tmp_path / "out")
+    gyro = json.loads(spec_path_of(onnx_path).read_text())["sensors"]["gyro"]
+    assert gyro == {"rate_hz": 50.0, "latency_samples": 1, "latency_s": 0.02}  # the recipe's
     zip_onnx, c_onnx, state, _ = _fly_all(
         model, onnx_path, c_dir, "TvcGym/AttitudeTracking-v0", {"randomization": "eval"}, 8,
         300, seed=4,
