@@ -127,34 +127,6 @@ class PolicyGraph:
         """Width A of the action."""
         return int(self.layers[-1][1].size)
 
-    def reference(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """NumPy evaluation (N, D), (N, S) -> action (N, A) float64, new state (N, S) float64."""
-        x = np.asarray(obs, dtype=np.float32)[:, self.columns]
-        new_state = np.asarray(state, dtype=np.float64)
-        if self.state_size:
-            e = x[:, self.integral_columns]
-            if self.integral_gate is not None:
-                e = np.where(np.abs(e) <= np.float32(self.integral_gate), e, np.float32(0.0))
-            new_state = np.clip(
-                new_state + e * np.float32(self.integral_dt), -self.integral_clip,
-                self.integral_clip,
-            )  # fmt: skip
-            x = np.concatenate([x, new_state.astype(np.float32)], axis=1)
-        if self.mean is not None:
-            x = np.clip((x - self.mean) / self.std, -self.norm_clip, self.norm_clip)
-        h = x.astype(np.float32)
-        for weight, bias, activation in self.layers:
-            h = h @ weight.T + bias
-            h = {"tanh": np.tanh, "relu": lambda v: np.maximum(v, 0), "none": lambda v: v}[
-                activation
-            ](h)
-        return np.clip(self._bound(h), -1.0, 1.0).astype(np.float64), new_state
-
-    def _bound(self, h: np.ndarray) -> np.ndarray:
-        if self.squash:
-            return self.low + 0.5 * (np.tanh(h) + 1.0) * (self.high - self.low)
-        return np.clip(h, self.low, self.high)
-
 
 def _activation(module: Any, path: Path) -> str:
     from torch import nn
