@@ -553,7 +553,7 @@ void tvc_policy(tvc_policy_state *state, const float *obs, float *action);
         parts += [_c_array(f"W{k}", weight), _c_array(f"B{k}", bias)]
         width = max(width, weight.shape[0])
     parts += [_c_array("LOW", graph.low), _c_array("HIGH", graph.high)]
-    gate = "0" if graph.integral_gate is None else "1"
+    gated = graph.integral_gate is not None
     body = [
         "\nvoid tvc_policy_reset(tvc_policy_state *state)\n{\n    int i;\n",
         "    for (i = 0; i < (TVC_POLICY_STATE_SIZE > 0 ? TVC_POLICY_STATE_SIZE : 1); ++i)",
@@ -574,7 +574,7 @@ void tvc_policy(tvc_policy_state *state, const float *obs, float *action);
         body += [
             f"    for (i = 0; i < {s}; ++i) {{\n",
             "        float e = buf0[ICOLUMNS[i]];\n        double v;\n",
-            f"        if ({gate} && !(fabsf(e) <= {gate_f32!r}f)) e = 0.0f;\n",
+            f"        if (!(fabsf(e) <= {gate_f32!r}f)) e = 0.0f;\n" if gated else "",
             f"        v = state->integral[i] + (double)(e * {dt_f32!r}f);\n",
             f"        if (v > {bound!r}) v = {bound!r};\n",
             f"        if (v < -{bound!r}) v = -{bound!r};\n",
