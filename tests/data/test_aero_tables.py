@@ -10,7 +10,10 @@ so a few per cent is the honest agreement (the tests state each tolerance and wh
 """
 
 import math
+import os
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -206,12 +209,70 @@ def test_shipped_files_load_and_validate(preset):
     vehicle = pytest.importorskip("tvc_gym.vehicle")
     tables, reference, sources = vehicle.load_aero_table_file(vehicles_dir() / af.table_file)
     aero.validate_tables(tables)
-    np.testing.assert_allclose(tables.coefficients, fresh.coefficients, rtol=1e-12, atol=1e-14)
+    # Not bit for bit: numpy's elementary functions and LAPACK differ by CPU (ab.REBUILD_RTOL).
+    for k in range(aero.NUM_COEFFICIENTS):
+        assert ab.coefficients_agree(tables.coefficients[k], fresh.coefficients[k]), k
     assert reference["moment_reference_station_m"] == af.reference_station_m == 0.6
     assert reference["reference_area_m2"] == pytest.approx(S_REF, rel=1e-15)
     assert reference["vehicle"] == name
     assert all(sources[f"coefficients.{n}"] for n in aero.COEFFICIENT_NAMES)
     assert 5.0 in np.degrees(tables.alpha_rad).round(12) and 10.0 in ab.ALPHA_DEG
+
+
+class _OtherMachineNumpy:
+    """numpy whose ``sin``, ``cos`` and ``log`` are off by a value-dependent -8..+7 ulp: another
+    CPU's kernels (numpy's AVX-512 paths against the scalar libm differ in the last bits)."""
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+    def _jitter(fn):  # a plain function while the class body runs
+        def perturbed(x, *args, **kwargs):
+            y = np.asarray(fn(x, *args, **kwargs), dtype=float)
+            bits = np.asarray(x, dtype=float).view(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+            ulp = (bits >> np.uint64(60)).astype(float) - 8.0
+            return y * (1.0 + ulp * np.finfo(float).eps)
+
+        return perturbed
+
+    sin = staticmethod(_jitter(np.sin))
+    cos = staticmethod(_jitter(np.cos))
+    log = staticmethod(_jitter(np.log))
+
+
+def test_check_accepts_another_machines_last_bits(monkeypatch):
+    # Regression: a fresh build on an AMD EPYC differed from the shipped files by 5.5e-10 relative
+    # (the canard central difference of step 1e-6 magnifies last-bit differences 1e6 times) and
+    # --check, at 1e-10, called them stale; the bound is now derived from that conditioning.
+    other = _OtherMachineNumpy()
+    monkeypatch.setattr(est, "np", other)
+    monkeypatch.setattr(ab, "np", other)
+    assert ab.main(["--check"]) == 0
+    for name, model in ab.PRESETS.items():
+        af = ab.load_airframe(vehicles_dir() / f"{name}.yaml")
+        fresh = ab.build(af, model)[0]
+        monkeypatch.setattr(est, "np", np)
+        monkeypatch.setattr(ab, "np", np)
+        exact = ab.build(af, model)[0]
+        monkeypatch.setattr(est, "np", other)
+        monkeypatch.setattr(ab, "np", other)
+        assert np.any(fresh != exact)  # the perturbation reaches the tables
+        for k in range(aero.NUM_COEFFICIENTS):
+            assert ab.coefficients_agree(fresh[k], exact[k])
+            # ...and the bound still sees a change of 1e-7 of the scale (an edit, a new formula).
+            edited = exact[k].copy()
+            edited[7, 1] += 1e-7 * np.max(np.abs(exact[k]))
+            assert not ab.coefficients_agree(edited, exact[k])
+
+
+def test_check_passes_on_numpys_scalar_paths():
+    # numpy's SIMD dispatch off (the kernels of a CPU without AVX-512): the shipped files, built
+    # with them on, are not stale. Where the CPU has no AVX-512 both runs take the same path.
+    features = "AVX512F AVX512CD AVX512VL AVX512BW AVX512DQ AVX512_SKX AVX512_CLX AVX512_CNL"
+    env = dict(os.environ, NPY_DISABLE_CPU_FEATURES=features + " AVX512_ICL X86_V4")
+    code = "import sys; from tvc_gym.data import aero_build; sys.exit(aero_build.main(['--check']))"
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
 
 
 @pytest.mark.parametrize(("alpha_deg", "cl", "cd"), ab.PAPER_POINTS)

@@ -12,7 +12,8 @@ Two table sets, on ``alpha = 0, 1, ..., 90 deg`` and ``MACH_GRID``, about the pr
   longitudinal motion stable, Cm falling with alpha, Fig. 15); canard and damping derivatives
   from the estimates (the paper is silent).
 
-``--check`` rebuilds in memory and exits 1 if a shipped table file differs (rtol 1e-10).
+``--check`` rebuilds in memory and exits 1 if a shipped table file differs by more than
+``REBUILD_RTOL`` of each coefficient's largest magnitude (text and every other number exactly).
 """
 
 from __future__ import annotations
@@ -48,6 +49,18 @@ BLEND_START_DEG = 10.0
 BLEND_END_DEG = 40.0
 CANARD_SATURATION_DEG = 17.5  # local incidence at which the canard force saturates (brief: 15-20)
 PRESETS = {"tvc_av": "paper", "tvc_av_estimated": "estimated"}
+ELEMENTARY_ULP = 16.0
+"""Bound on the disagreement, in ulp, of numpy's ``sin``/``cos``/``log``/``**`` between machines.
+
+numpy dispatches them by CPU (its SIMD kernels on AVX-512, the scalar libm elsewhere), and
+LAPACK's kernels (the 2x2 fits, condition number < 100) differ by CPU too: a fresh build on
+another machine differs from the shipped files in the last bits. The canard derivative is a
+central difference of step ``h = aero_estimates.DIFFERENCE_STEP_RAD``, which divides a ``k``-ulp
+error of ``c_n`` (``|c_n| / slope <= 1``) by ``h``: ``k eps / h`` of the coefficient's scale.
+"""
+REBUILD_RTOL = ELEMENTARY_ULP * np.finfo(float).eps / est.DIFFERENCE_STEP_RAD  # 3.6e-9
+"""Agreement of two builds, relative to each coefficient's largest magnitude: the conditioning of
+the build (``ELEMENTARY_ULP``); measured 1.3e-11 between numpy's AVX-512 and scalar paths."""
 
 
 @dataclass(frozen=True)
@@ -379,23 +392,41 @@ def read_numbers(text: str) -> dict:
     return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # libyaml: 20x
 
 
-def _same(shipped, fresh) -> bool:
-    """Equal structure and text, floats equal to rtol 1e-10 (atol 1e-12)."""
+def coefficients_agree(shipped, fresh) -> bool:
+    """Whether two builds of one coefficient's ``(NA, NM)`` values agree.
+
+    Within ``REBUILD_RTOL`` of its largest magnitude: the conditioning of the build (an exact
+    comparison fails across CPUs).
+    """
+    shipped, fresh = np.asarray(shipped, dtype=float), np.asarray(fresh, dtype=float)
+    if shipped.shape != fresh.shape:
+        return False
+    atol = REBUILD_RTOL * float(np.max(np.abs(fresh), initial=0.0))
+    return bool(np.all(np.abs(shipped - fresh) <= atol))
+
+
+def _same(shipped, fresh, path: str = "") -> bool:
+    """Equal structure, text and numbers; coefficient values within ``coefficients_agree``.
+
+    The other numbers (reference area and length, the grids) are plain IEEE arithmetic, correctly
+    rounded on every machine, so they must be equal.
+    """
+    if path.startswith("coefficients.") and path.endswith(".values"):
+        try:
+            return coefficients_agree(shipped, fresh)
+        except (TypeError, ValueError):  # ragged or non-numeric rows
+            return False
     if isinstance(fresh, dict):
         return (
             isinstance(shipped, dict)
             and shipped.keys() == fresh.keys()
-            and all(_same(shipped[k], fresh[k]) for k in fresh)
+            and all(_same(shipped[k], fresh[k], f"{path}.{k}" if path else k) for k in fresh)
         )
     if isinstance(fresh, list):
         return (
             isinstance(shipped, list)
             and len(shipped) == len(fresh)
-            and all(map(_same, shipped, fresh))
-        )
-    if isinstance(fresh, float):
-        return isinstance(shipped, float) and math.isclose(
-            shipped, fresh, rel_tol=1e-10, abs_tol=1e-12
+            and all(_same(a, b, path) for a, b in zip(shipped, fresh, strict=True))
         )
     return type(shipped) is type(fresh) and shipped == fresh
 

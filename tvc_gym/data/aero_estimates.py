@@ -47,6 +47,10 @@ MAX_POWER = 12.0
 """Exponent of the p-norm smooth maximum of attached and flat-plate panel forces (<= 6 % above
 the larger of two equal terms)."""
 
+DIFFERENCE_STEP_RAD = 1e-6
+"""Step of the central difference ``c_n'(a)`` in ``canard_effectiveness``; it divides the last-bit
+differences of ``c_n`` between machines by 1e-6 (``aero_build.REBUILD_RTOL``)."""
+
 
 def prandtl_glauert_beta(mach):
     """Compressibility factor ``beta = sqrt(1 - M^2)`` (subsonic only).
@@ -281,7 +285,7 @@ def canard_panel_normal_force(alpha_local, slope, alpha_saturation, cd90=FLAT_PL
     return total, np.where(total > 0.0, (plate / safe) ** MAX_POWER, 0.0)
 
 
-def canard_effectiveness(alpha, slope, alpha_saturation, step=1e-6):
+def canard_effectiveness(alpha, slope, alpha_saturation, step=DIFFERENCE_STEP_RAD):
     """Incidence-plane-averaged effectiveness of the canard derivatives at total incidence ``a``.
 
     With a "+" set and the incidence plane through one pair, that pair works at local incidence
