@@ -2,8 +2,9 @@
 
 ``scripts/train.py`` saves a model as ``<dir>/model.zip`` with ``<dir>/vecnormalize.pkl`` (the
 observation normalization statistics of ``VecNormalize``, frozen at save time) and
-``<dir>/model.json`` (algorithm, env id, observation size, and the observation source and
-fields it was trained on). ``load_policy`` reads all three and returns a ``NormalizedPolicy``
+``<dir>/model.json`` (algorithm, env id, observation size, the observation source and fields it
+was trained on, and ``normalization``: the statistics file it needs and its SHA-256).
+``load_policy`` reads all three and returns a ``NormalizedPolicy``
 whose ``act`` normalizes the raw env observations exactly as during training, then calls
 ``predict(deterministic=True)``. A model trained on fewer fields than the env observes (the SAC
 recipe leaves out ``previous_action``) is fed its own fields, picked by name from the env's
@@ -18,6 +19,12 @@ layout, so every model flies the benchmark's default env.
 >>> obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
 
 In ``scripts/evaluate.py`` a model is given as ``--agents NAME=path/to/model.zip``.
+
+Nothing is flown silently wrong: a damaged ``model.zip`` (CRC check) or ``model.json``, a
+statistics file that ``model.json`` names but is missing or whose checksum differs, is an error
+naming the file. A ``model.json`` without a ``normalization`` record (files older than the
+record) needs ``vecnormalize.pkl`` unless it says ``"normalization": {"file": null}``; a bare SB3
+zip without ``model.json`` uses ``vecnormalize.pkl`` if present, raw observations otherwise.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from __future__ import annotations
 import json
 import pickle
 import zipfile
+import zlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -32,8 +40,15 @@ from typing import Any
 import numpy as np
 
 from tvc_gym.agents.base import PolicyController
+from tvc_gym.config.reading import file_sha256
 
-__all__ = ["NormalizedPolicy", "detect_algorithm", "load_policy", "normalization_path"]
+__all__ = [
+    "NormalizedPolicy",
+    "detect_algorithm",
+    "load_policy",
+    "normalization_path",
+    "read_metadata",
+]
 
 NORMALIZATION_FILE = "vecnormalize.pkl"
 METADATA_FILE = "model.json"
@@ -44,18 +59,34 @@ def normalization_path(model_path: str | Path) -> Path:
     return Path(model_path).with_name(NORMALIZATION_FILE)
 
 
+def read_metadata(model_path: str | Path) -> dict[str, Any] | None:
+    """The ``model.json`` next to ``model_path`` as a dict, or None if there is none.
+
+    Raises:
+        ValueError: Naming the file, if it is not a JSON object.
+    """
+    meta = Path(model_path).with_name(METADATA_FILE)
+    if not meta.is_file():
+        return None
+    try:
+        data = json.loads(meta.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{meta}: damaged model metadata, not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{meta}: damaged model metadata, not a JSON object: {data!r:.80}")
+    return data
+
+
 def detect_algorithm(model_path: str | Path) -> str:
     """``"ppo"``, ``"sac"`` or ``"td3"``: from ``model.json``, else from the zip's saved attributes.
 
     Raises:
-        ValueError: If the file is not an SB3 PPO/SAC/TD3 model.
+        ValueError: If the file is not an SB3 PPO/SAC/TD3 model, or is damaged.
     """
     path = Path(model_path)
-    meta = path.with_name(METADATA_FILE)
-    if meta.is_file():
-        algorithm = json.loads(meta.read_text()).get("algorithm")
-        if algorithm in ("ppo", "sac", "td3"):
-            return algorithm
+    algorithm = (read_metadata(path) or {}).get("algorithm")
+    if algorithm in ("ppo", "sac", "td3"):
+        return algorithm
     try:
         with zipfile.ZipFile(path) as archive:
             data = json.loads(archive.read("data"))
@@ -127,13 +158,20 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
     path = Path(model_path)
     if not path.is_file():
         raise FileNotFoundError(f"model file {str(path)!r} not found")
+    _check_archive(path)
     algorithm = detect_algorithm(path)
-    model = {"ppo": PPO, "sac": SAC, "td3": TD3}[algorithm].load(path, device=device)
+    stats = _normalization_file(path)
+    try:
+        model = {"ppo": PPO, "sac": SAC, "td3": TD3}[algorithm].load(path, device=device)
+    except Exception as exc:  # SB3 and torch raise many types for a damaged file
+        raise ValueError(f"{path}: cannot load the {algorithm} model: {exc}") from exc
     normalizer = None
-    stats = normalization_path(path)
-    if stats.is_file():
-        with stats.open("rb") as stream:
-            normalizer = pickle.load(stream)  # a VecNormalize without its venv
+    if stats is not None:
+        try:
+            with stats.open("rb") as stream:
+                normalizer = pickle.load(stream)  # a VecNormalize without its venv
+        except (pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
+            raise ValueError(f"{stats}: damaged normalization statistics ({exc!r})") from exc
         normalizer.training = False
     columns = None
     integrator = None
@@ -158,6 +196,62 @@ def load_policy(model_path: str | Path, env: Any | None = None, device: str = "c
     return NormalizedPolicy(model, normalizer, columns=columns, integrator=integrator)
 
 
+def _check_archive(path: Path) -> None:
+    """Refuse a truncated or corrupt ``model.zip`` (zip structure and every member's CRC)."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+    except (zipfile.BadZipFile, zlib.error, OSError, EOFError) as exc:
+        raise ValueError(f"{path}: damaged model file, not an intact zip archive ({exc})") from None
+    if bad is not None:
+        raise ValueError(f"{path}: damaged model file, member {bad!r} fails its CRC check")
+
+
+def _normalization_file(path: Path) -> Path | None:
+    """The statistics file the model needs (checked present and intact), or None.
+
+    Raises:
+        FileNotFoundError: Naming the file, if ``model.json`` says the model needs it (or is
+            older than the ``normalization`` record) and it is missing.
+        ValueError: For a malformed record or a checksum that differs.
+    """
+    data = read_metadata(path)
+    meta = path.with_name(METADATA_FILE)
+    default = normalization_path(path)
+    if data is None:  # a bare SB3 zip: nothing says what it needs
+        return default if default.is_file() else None
+    record = data.get("normalization")
+    if record is None:
+        if default.is_file():
+            return default
+        raise FileNotFoundError(
+            f"{default} not found: {path} was saved with it (tvc-train saves observation "
+            f"statistics next to every model); without it the policy would fly unnormalized "
+            f"observations. If the model was trained without normalization, say so in {meta}: "
+            '"normalization": {"file": null}'
+        )
+    if not isinstance(record, dict) or not isinstance(record.get("file"), (str, type(None))):
+        raise ValueError(
+            f"{meta}: normalization must be a mapping with file (a name or null), got {record!r}"
+        )
+    if record["file"] is None:
+        return None
+    stats = path.with_name(record["file"])
+    if not stats.is_file():
+        raise FileNotFoundError(
+            f"{stats} not found: {path} needs its observation normalization statistics "
+            f"({meta}: normalization.file); without them the policy would fly unnormalized "
+            "observations"
+        )
+    expected = record.get("sha256")
+    if expected is not None and file_sha256(stats) != expected:
+        raise ValueError(
+            f"{stats}: damaged normalization statistics, SHA-256 differs from {meta}'s "
+            f"normalization.sha256 ({expected[:16]}...)"
+        )
+    return stats
+
+
 def _model_integrator(path: Path, env: Any) -> Any | None:
     """The ``Integrator`` of a model trained with ``augment`` (None without), on its own fields.
 
@@ -167,7 +261,7 @@ def _model_integrator(path: Path, env: Any) -> Any | None:
     from tvc_gym.training.augment import IntegralSpec, Integrator
 
     meta = path.with_name(METADATA_FILE)
-    data = json.loads(meta.read_text()) if meta.is_file() else {}
+    data = read_metadata(path) or {}
     try:
         spec = IntegralSpec.from_json(data.get("augment"))
     except ValueError as exc:
@@ -201,10 +295,17 @@ def _model_columns(path: Path, env: Any) -> np.ndarray | None:
     from tvc_gym.training.callbacks import observation_metadata
 
     meta = path.with_name(METADATA_FILE)
-    record = json.loads(meta.read_text()).get("observation") if meta.is_file() else None
+    record = (read_metadata(path) or {}).get("observation")
     observed = observation_metadata(env)
     if record is None or observed is None:
         return None
+    if (
+        not isinstance(record, dict)
+        or not isinstance(record.get("source"), str)
+        or not isinstance(record.get("fields"), list)
+    ):
+        raise ValueError(f"{meta}: observation must be a mapping with source and fields, got "
+                         f"{record!r:.80}")  # fmt: skip
     if record["source"] != observed["source"]:
         raise ValueError(
             f"{path}: the model was trained on the {record['source']!r} observation source, "

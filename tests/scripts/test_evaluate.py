@@ -129,4 +129,26 @@ def test_missing_controller_module_is_clear(capsys, monkeypatch):
 def test_unknown_env_id_is_named(capsys):
     assert main(["--agents", "zero", "--env", "TvcGym/Nope-v0", "--episodes", "1"]) == 2
     err = capsys.readouterr().err
-    assert "'TvcGym/Nope-v0' is not registered" in err and "TvcGym/Hover-v0" in err
+    assert "env: not a registered env id" in err and "'TvcGym/Nope-v0'" in err
+    assert "TvcGym/Hover-v0" in err
+
+
+def test_suite_env_id_and_overrides_are_checked_before_any_episode(tmp_path, capsys):
+    # Regression (issue 27 row 9): a misspelled env id in a suite failed at run time without the
+    # file; a typo in a scenario's overrides failed after earlier scenarios had run.
+    bad = tmp_path / "typo.yaml"
+    bad.write_text("env: TvcGym/AttitudeTrackin-v0\nscenarios:\n  - {name: a, episodes: 1}\n")
+    assert main(["--agents", "zero", "--suite", str(bad), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "env: not a registered env id" in err
+    assert "'TvcGym/AttrackingTrackin-v0'" not in err and "'TvcGym/AttitudeTrackin-v0'" in err
+    bad.write_text(
+        "env: TvcGym/AttitudeTracking-v0\nscenarios:\n  - {name: fine, episodes: 1}\n"
+        "  - {name: b, episodes: 1, overrides: {wind: {turbulence: {intensty: severe}}}}\n"
+    )
+    with pytest.raises(ConfigError) as info:
+        load_suite(bad)
+    assert info.value.origin == str(bad)
+    assert info.value.problems[0].startswith(
+        "scenarios[1] (b) env: wind.turbulence.intensty: unknown key"
+    )

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from tests.scripts._scripts import load_script
-from tvc_gym.config.reading import ConfigError
+from tvc_gym.config.reading import ConfigError, file_sha256
 from tvc_gym.training import callbacks
 from tvc_gym.training.config import load_train_config, parse_train_config
 
@@ -56,6 +56,10 @@ def test_run_directory(run):
     for name in ("best", "final"):
         for file in ("model.zip", "vecnormalize.pkl", "model.json"):
             assert (out / name / file).is_file()
+        # model.json records the statistics the model needs and their checksum (issue 27 row 1)
+        record = json.loads((out / name / "model.json").read_text())["normalization"]
+        assert record["file"] == "vecnormalize.pkl" and record["observations"] is True
+        assert record["sha256"] == file_sha256(out / name / "vecnormalize.pkl")
     assert (out / "sb3" / "progress.csv").is_file()
     assert len(list((out / "recordings").glob("*.rrd"))) >= 1  # record_every: 2
     assert info["tensorboard"] is True  # a dependency: SB3 writes event files under tb/

@@ -13,10 +13,14 @@ Three jobs, independent of any particular schema:
   <range>, got <value>``; ``validation_problems`` turns a pydantic ``ValidationError`` into those
   lines, reading the allowed range from the model's own ``Field`` constraints, so the message and
   the check cannot disagree.
+
+``file_sha256`` is the checksum recorded next to saved files (model folders, checkpoints) and
+checked when they are read back.
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
 import types
 from collections.abc import Iterable, Mapping, Sequence
@@ -407,3 +411,12 @@ def validation_problems(
         allowed = describe_allowed(where.annotation, where.metadata, where.field)
         lines.append(format_problem(path, what, allowed, got))
     return lines
+
+
+def file_sha256(path: str | Path) -> str:
+    """Hex SHA-256 of a file's bytes (recorded in ``model.json`` and checkpoints)."""
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

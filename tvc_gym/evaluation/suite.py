@@ -15,6 +15,9 @@ Example (``configs/benchmark/default.yaml``)::
 
 Unknown keys are errors; every problem is reported at once in one ``ConfigError`` line
 ``<dotted.key>: <what is wrong>, allowed <range>, got <value>`` (``tvc_gym.config.reading``).
+The env id is checked against gymnasium's registry and every scenario's env configuration (env
+preset, shorthands and ``overrides`` merged) is validated when the suite is read, before any
+episode runs: an unknown id or a typo in ``overrides`` names the file and the scenario.
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ from pydantic import Field, Strict, model_validator
 from tvc_gym.config.base import FrozenModel, parse_model
 from tvc_gym.config.merge import deep_merge
 from tvc_gym.config.reading import (
+    ConfigError,
     FieldProblems,
     Problem,
+    format_problem,
     load_yaml,
 )
 from tvc_gym.config.units import radians_of
@@ -146,9 +151,38 @@ def parse_suite(data: Any, origin: str | Path | None = None) -> SuiteConfig:
     """Validate parsed YAML into a ``SuiteConfig``.
 
     Raises:
-        ConfigError: Listing every problem by dotted key.
+        ConfigError: Listing every problem by dotted key: the suite's own, an unregistered env
+            id, and each scenario's invalid env configuration.
     """
-    return parse_model(SuiteConfig, data, origin, expected="a suite mapping")
+    suite = parse_model(SuiteConfig, data, origin, expected="a suite mapping")
+    problems = scenario_env_problems(suite)
+    if problems:
+        raise ConfigError(problems, origin)
+    return suite
+
+
+def scenario_env_problems(suite: SuiteConfig) -> list[str]:
+    """Problem lines of the suite's env id and of each scenario's env configuration."""
+    import gymnasium as gym
+
+    import tvc_gym.envs  # noqa: F401  (registers the ids)
+    from tvc_gym.envs.config import load_env_config
+
+    if suite.env not in gym.registry:
+        known = ", ".join(sorted(k for k in gym.registry if k.startswith("TvcGym/")))
+        return [format_problem("env", "not a registered env id", known, suite.env)]
+    config = suite.env_config or gym.registry[suite.env].kwargs.get("config")
+    problems = []
+    for i, scenario in enumerate(suite.scenarios):
+        try:
+            load_env_config(config, scenario.env_overrides())
+        except ConfigError as exc:
+            where = f"scenarios[{i}] ({scenario.name}) env"
+            problems += [f"{where}: {line}" for line in exc.problems]
+        except (ValueError, FileNotFoundError) as exc:  # env_config: unknown preset, no file
+            problems.append(f"env_config: {exc}")
+            break
+    return problems
 
 
 def load_suite(path: str | Path) -> SuiteConfig:

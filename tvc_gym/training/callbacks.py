@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from tvc_gym.config.reading import file_sha256
 from tvc_gym.evaluation.metrics import episode_metrics
 from tvc_gym.evaluation.rollouts import run_agent
 from tvc_gym.evaluation.suite import MetricSettings
@@ -71,16 +72,19 @@ def save_model_dir(
     model.save(directory / "model.zip")
     venv = model.get_env()
     normalized = venv is not None and hasattr(venv, "obs_rms")
+    normalization: dict[str, Any] = {"file": None, "observations": False}
     if normalized:
         venv.save(str(directory / "vecnormalize.pkl"))
+        normalization = {
+            "file": "vecnormalize.pkl",
+            "observations": bool(getattr(venv, "norm_obs", False)),
+            "sha256": file_sha256(directory / "vecnormalize.pkl"),  # checked by load_policy
+        }
     meta = {
         "algorithm": algorithm, "library": "stable-baselines3", "env": env_id,
         "timesteps": int(model.num_timesteps),
         "observation_shape": list(model.observation_space.shape),
-        "normalization": {
-            "file": "vecnormalize.pkl" if normalized else None,
-            "observations": bool(normalized and getattr(venv, "norm_obs", False)),
-        },
+        "normalization": normalization,
         **extra,
     }  # fmt: skip
     if observation is not None:
