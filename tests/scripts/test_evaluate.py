@@ -129,7 +129,7 @@ def test_missing_controller_module_is_clear(capsys, monkeypatch):
 def test_unknown_env_id_is_named(capsys):
     assert main(["--agents", "zero", "--env", "TvcGym/Nope-v0", "--episodes", "1"]) == 2
     err = capsys.readouterr().err
-    assert "env: not a registered env id" in err and "'TvcGym/Nope-v0'" in err
+    assert "env: env id 'TvcGym/Nope-v0' not registered" in err
     assert "TvcGym/Hover-v0" in err
 
 
@@ -140,8 +140,7 @@ def test_suite_env_id_and_overrides_are_checked_before_any_episode(tmp_path, cap
     bad.write_text("env: TvcGym/AttitudeTrackin-v0\nscenarios:\n  - {name: a, episodes: 1}\n")
     assert main(["--agents", "zero", "--suite", str(bad), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert str(bad) in err and "env: not a registered env id" in err
-    assert "'TvcGym/AttrackingTrackin-v0'" not in err and "'TvcGym/AttitudeTrackin-v0'" in err
+    assert str(bad) in err and "env: env id 'TvcGym/AttitudeTrackin-v0' not registered" in err
     bad.write_text(
         "env: TvcGym/AttitudeTracking-v0\nscenarios:\n  - {name: fine, episodes: 1}\n"
         "  - {name: b, episodes: 1, overrides: {wind: {turbulence: {intensty: severe}}}}\n"
@@ -150,5 +149,5 @@ def test_suite_env_id_and_overrides_are_checked_before_any_episode(tmp_path, cap
         load_suite(bad)
     assert info.value.origin == str(bad)
     assert info.value.problems[0].startswith(
-        "scenarios[1] (b) env: wind.turbulence.intensty: unknown key"
+        "scenarios[1].overrides.wind.turbulence.intensty: unknown key"
     )

@@ -186,3 +186,26 @@ def test_bad_recipes(tmp_path, capsys):
     assert train(["--config", str(bad), "--out", str(tmp_path / "x")]) == 2
     assert "env.num_env: unknown key" in capsys.readouterr().err
     assert train(["--resume", "--out", str(tmp_path / "nothing")]) == 2
+
+
+def test_override_typos_are_named_before_anything_is_written(tmp_path, capsys):
+    # Regression (issue 27 row 3): a typo inside env.overrides / evaluation.overrides named
+    # neither file nor key path, and the half-made run folder blocked the rerun.
+    env = {**TINY["env"], "overrides": {"wind": {"turbulence": {"intensty": "severe"}}}}
+    evaluation = {**TINY["evaluation"], "overrides": {"randomization": "evl"}}
+    bad = _recipe(tmp_path, "typo.yaml", env=env, evaluation=evaluation)
+    with pytest.raises(ConfigError) as info:
+        load_train_config(bad)
+    assert info.value.origin == str(bad)
+    problems = info.value.problems
+    assert problems[0].startswith("env.overrides.wind.turbulence.intensty: unknown key")
+    assert problems[1].startswith("evaluation.overrides.randomization: unknown randomization set")
+    assert len(problems) == 2
+    out = tmp_path / "run"
+    assert train(["--config", str(bad), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "env.overrides.wind.turbulence.intensty" in err
+    assert not out.exists()  # nothing half-made: the fixed recipe can use the same --out
+    wrong_id = _recipe(tmp_path, "id.yaml", env={**TINY["env"], "id": "TvcGym/Hovr-v0"})
+    with pytest.raises(ConfigError, match="env.id: env id 'TvcGym/Hovr-v0' not registered"):
+        load_train_config(wrong_id)

@@ -33,7 +33,6 @@ from tvc_gym.config.reading import (
     ConfigError,
     FieldProblems,
     Problem,
-    format_problem,
     load_yaml,
 )
 from tvc_gym.config.units import radians_of
@@ -163,24 +162,15 @@ def parse_suite(data: Any, origin: str | Path | None = None) -> SuiteConfig:
 
 def scenario_env_problems(suite: SuiteConfig) -> list[str]:
     """Problem lines of the suite's env id and of each scenario's env configuration."""
-    import gymnasium as gym
+    from tvc_gym.envs.config import env_config_problems
 
-    import tvc_gym.envs  # noqa: F401  (registers the ids)
-    from tvc_gym.envs.config import load_env_config
-
-    if suite.env not in gym.registry:
-        known = ", ".join(sorted(k for k in gym.registry if k.startswith("TvcGym/")))
-        return [format_problem("env", "not a registered env id", known, suite.env)]
-    config = suite.env_config or gym.registry[suite.env].kwargs.get("config")
-    problems = []
+    problems: list[str] = []
     for i, scenario in enumerate(suite.scenarios):
-        try:
-            load_env_config(config, scenario.env_overrides())
-        except ConfigError as exc:
-            where = f"scenarios[{i}] ({scenario.name}) env"
-            problems += [f"{where}: {line}" for line in exc.problems]
-        except (ValueError, FileNotFoundError) as exc:  # env_config: unknown preset, no file
-            problems.append(f"env_config: {exc}")
+        layers = [(f"scenarios[{i}] ({scenario.name})", scenario.env_overrides()),
+                  (f"scenarios[{i}].overrides", scenario.overrides)]  # fmt: skip
+        found = env_config_problems(suite.env, suite.env_config, layers, label="env")
+        problems += [line for line in found if line not in problems]
+        if found and found[0].startswith("env: env id"):
             break
     return problems
 

@@ -4,7 +4,10 @@ A recipe names the algorithm (``ppo``, ``sac``, ``td3``), the env, the budget an
 observation/reward normalization, the network, the algorithm's hyperparameters (validated by the
 algorithm's own model: a PPO key in a SAC recipe is an error), and the evaluation and checkpoint
 schedules. Every problem is reported at once in one ``ConfigError`` line
-``<dotted.key>: <what is wrong>, allowed <range>, got <value>``.
+``<dotted.key>: <what is wrong>, allowed <range>, got <value>``. The whole recipe is checked when
+it is read, before a run folder is written: the env id, and the training and the evaluation env
+configurations with ``env.overrides`` and ``evaluation.overrides`` merged on (a typo there is
+named ``env.overrides.<key>`` or ``evaluation.overrides.<key>``).
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, Strict
 
 from tvc_gym.config.base import FrozenModel, parse_model
-from tvc_gym.config.reading import load_yaml
+from tvc_gym.config.reading import ConfigError, load_yaml
 
 __all__ = [
     "ALGORITHMS",
@@ -222,7 +225,29 @@ def parse_train_config(data: Any, origin: str | Path | None = None) -> TrainConf
     config = parse_model(TrainConfig, data, origin, expected="a recipe mapping")
     algorithm = ALGORITHMS[config.algorithm]
     parse_model(algorithm, config.hyperparameters, origin, prefix="hyperparameters")
+    problems = env_problems(config)
+    if problems:
+        raise ConfigError(problems, origin)
     return config
+
+
+def env_problems(config: TrainConfig) -> list[str]:
+    """Problem lines of the recipe's training and evaluation env configurations."""
+    from tvc_gym.envs.config import env_config_problems
+
+    env = config.env
+    train_layer = [("env.overrides", env.overrides)]
+    problems = env_config_problems(env.id, env.config, train_layer, label="env.id")
+    if problems and problems[0].startswith("env.id: env id"):
+        return problems
+    eval_layer = [("evaluation.overrides", config.evaluation.overrides)]
+    # evaluation.overrides on its own (its typos are reported even when env.overrides has some:
+    # a model validator runs only once its fields validate), then both merged, as evaluated
+    alone = env_config_problems(env.id, env.config, eval_layer, label="env.config")
+    found = [line for line in alone if line.startswith("evaluation.overrides")]
+    if not problems:
+        found += env_config_problems(env.id, env.config, train_layer + eval_layer, "env.config")
+    return problems + [line for line in dict.fromkeys(found) if line not in problems]
 
 
 def load_train_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> TrainConfig:

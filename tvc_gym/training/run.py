@@ -202,17 +202,19 @@ def train(
         raise FileExistsError(
             f"{run_dir} already holds a run: continue it with --resume, or choose another --out"
         )
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yaml").write_text(yaml.safe_dump(resolved_config(config), sort_keys=False))
-    info = {
-        "seed": config.seed, "command": command, "versions": package_versions(),
-        "tensorboard": tensorboard_available(), "torch_threads": config.torch_threads,
-    }  # fmt: skip
-    (run_dir / "run.json").write_text(json.dumps(info, indent=2) + "\n")
     torch.set_num_threads(config.torch_threads)
-    venv = make_training_env(config)
-    model = make_model(config, venv)
+    venv = make_training_env(config)  # env and model first: a failure leaves no half-made folder
     try:
+        model = make_model(config, venv)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        info = {
+            "seed": config.seed, "command": command, "versions": package_versions(),
+            "tensorboard": tensorboard_available(), "torch_threads": config.torch_threads,
+        }  # fmt: skip
+        (run_dir / "run.json").write_text(json.dumps(info, indent=2) + "\n")
+        # config.yaml last: it marks the folder as holding a run (--resume reads it)
+        text = yaml.safe_dump(resolved_config(config), sort_keys=False)
+        (run_dir / "config.yaml").write_text(text)
         return _run(config, run_dir, model, {}, log, progress)
     finally:
         venv.close()
