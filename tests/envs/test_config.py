@@ -77,3 +77,46 @@ def test_unknown_task_kind_and_preset():
 def test_field_not_available_from_source():
     with pytest.raises(ValueError, match="'gyro_rad_s' is not available from source 'true'"):
         TvcEnv("hover", overrides={"observation": {"source": "true", "fields": ["gyro_rad_s"]}})
+
+
+def test_control_step_beyond_the_simulators_limit_is_a_config_error():
+    # Regression (issue 27 row 12): dt_s 0.01 x 100 substeps passed validation and failed later
+    # inside the Simulator; the config now rejects it with the allowed range.
+    with pytest.raises(ConfigError) as err:
+        load_env_config("attitude_tracking", {"physics": {"dt_s": 0.01, "substeps": 100}})
+    assert err.value.problems == (
+        "physics.substeps: control step too long, allowed substeps * dt_s <= 0.05 s "
+        "(substeps <= 5 at this dt_s), got '100 * 0.01 s = 1 s'",
+    )
+    assert load_env_config("attitude_tracking", {"physics": {"dt_s": 0.01, "substeps": 5}})
+
+
+OP = {"airspeed_m_s": 17.0, "altitude_m": 100.0}
+GUST = {"start_s": 1.0, "amplitude_m_s": [1.0, 0.0, 0.0], "length_m": [10.0, 10.0, 10.0]}
+
+
+@pytest.mark.parametrize(
+    ("overrides", "problems"),
+    [
+        ({"task": {"operating_points": []}},
+         ["task.operating_points: wrong length (0), allowed a list of 1-32, each a mapping"]),
+        ({"task": {"operating_points": [OP] * 33}},
+         ["task.operating_points: wrong length (33), allowed a list of 1-32, each a mapping"]),
+        ({"task": {"operating_points": [{"airspeed_m_s": 17.0}]}},
+         ["task.operating_points[0].altitude_m: required key missing"]),
+        ({"task": {"operating_points": [OP, {**OP, "airspeed_m_s": -1.0}]}},
+         ["task.operating_points[1].airspeed_m_s: out of range"]),
+        ({"wind": {"gusts": [GUST] * 17}},
+         ["wind.gusts: wrong length (17), allowed a list of up to 16, each a mapping"]),
+        ({"wind": {"gusts": [GUST, {**GUST, "start_s": -1.0}]}},
+         ["wind.gusts[1].start_s: out of range"]),
+    ],
+)  # fmt: skip
+def test_bounded_lists_state_their_real_bounds_one_problem_each(overrides, problems):
+    # Regression (issue 27 row 7): "wrong length, allowed a list of 2" for lists of 1-32 and
+    # <= 16, and a bad element also reported as a false "wrong length".
+    with pytest.raises(ConfigError) as err:
+        load_env_config("attitude_tracking", overrides)
+    assert len(err.value.problems) == len(problems), err.value.problems
+    for line, start in zip(err.value.problems, problems, strict=True):
+        assert line.startswith(start), line

@@ -330,6 +330,21 @@ def _bounds(metadata: Iterable[Any]) -> str | None:
     return f"{low or '(-inf'}, {high or 'inf)'}"
 
 
+def _length_bounds(metadata: Iterable[Any]) -> str:
+    """``"1-32"``, ``"up to 16"``, ``"at least 1"`` or ``"any length"`` from MinLen / MaxLen."""
+    low = high = None
+    for item in metadata:
+        if isinstance(item, annotated_types.MinLen):
+            low = item.min_length
+        elif isinstance(item, annotated_types.MaxLen):
+            high = item.max_length
+    if low and high is not None:
+        return f"{low}-{high}"
+    if high is not None:
+        return f"up to {high}"
+    return f"at least {low}" if low else "any length"
+
+
 def describe_allowed(
     annotation: Any, metadata: Sequence[Any] = (), field: FieldInfo | None = None
 ) -> str:
@@ -352,6 +367,8 @@ def describe_allowed(
         return "text" if bounds is None else f"text {bounds}"
     if origin is tuple:
         args = get_args(annotation)
+        if len(args) == 2 and args[1] is Ellipsis:  # tuple[X, ...]: the length from Field
+            return f"a list of {_length_bounds(metadata)}, each {describe_allowed(args[0])}"
         return f"a list of {len(args)}, each {describe_allowed(args[0])}"
     if origin in _UNIONS:
         return " or ".join(describe_allowed(member) for member in get_args(annotation))
@@ -383,6 +400,18 @@ _WHAT = {
 }
 
 
+def _length_within(value: Any, metadata: Iterable[Any]) -> bool:
+    """Whether a list's own length (its bad elements counted) meets MinLen / MaxLen."""
+    if not isinstance(value, (list, tuple)):
+        return False
+    for item in metadata:
+        if isinstance(item, annotated_types.MinLen) and len(value) < item.min_length:
+            return False
+        if isinstance(item, annotated_types.MaxLen) and len(value) > item.max_length:
+            return False
+    return True
+
+
 def validation_problems(
     exc: ValidationError, model: type[BaseModel], prefix: str = ""
 ) -> list[str]:
@@ -405,7 +434,11 @@ def validation_problems(
             keys = describe_allowed(parent.annotation).removeprefix("a mapping with ")
             lines.append(format_problem(path, "unknown key", keys, got))
             continue
+        if error["type"] in ("too_short", "too_long") and _length_within(got, where.metadata):
+            continue  # pydantic counts only the valid elements: the bad ones are reported
         what = _WHAT.get(error["type"], error["msg"][:1].lower() + error["msg"][1:])
+        if error["type"] in ("too_short", "too_long") and isinstance(got, (list, tuple)):
+            what = f"wrong length ({len(got)})"
         if error["type"] == "missing" and loc and isinstance(loc[-1], int):
             what = "missing list element"
         allowed = describe_allowed(where.annotation, where.metadata, where.field)

@@ -154,12 +154,27 @@ class HoverTask(FrozenModel):
     )
 
 
-class PhysicsConfig(FrozenModel):
-    """Integration: control step = ``substeps * dt_s``."""
+MAX_CONTROL_STEP_S = 0.05
+"""Longest control step ``substeps * dt_s`` [s]: the env integrates the rigid body over the whole
+control step, which ``tvc_gym.physics.simulator.Simulator`` limits to 0.05 s."""
 
-    dt_s: Real = Field(gt=0.0, le=0.05, description="[s] physics step")
+
+class PhysicsConfig(FrozenModel):
+    """Integration: control step = ``substeps * dt_s`` (at most ``MAX_CONTROL_STEP_S``)."""
+
+    dt_s: Real = Field(gt=0.0, le=MAX_CONTROL_STEP_S, description="[s] physics step")
     substeps: Annotated[int, Strict()] = Field(ge=1, le=100)
     integrator: Literal["rk4", "euler"]
+
+    @model_validator(mode="after")
+    def _check(self) -> PhysicsConfig:
+        step = self.substeps * self.dt_s
+        if step > MAX_CONTROL_STEP_S + 1e-12:
+            allowed = f"substeps * dt_s <= {MAX_CONTROL_STEP_S:g} s (substeps <= "
+            allowed += f"{math.floor(MAX_CONTROL_STEP_S / self.dt_s + 1e-9)} at this dt_s)"
+            got = f"{self.substeps} * {self.dt_s:g} s = {step:g} s"
+            raise FieldProblems([Problem("substeps", "control step too long", allowed, got)])
+        return self
 
 
 class ActionConfig(FrozenModel):
