@@ -12,6 +12,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import tvc_gym  # noqa: F401 (registers the ids)
+from tvc_gym.config.reading import ConfigError
 from tvc_gym.envs.layout import feature_names
 from tvc_gym.envs.registration import ENV_IDS
 from tvc_gym.envs.single import TvcEnv
@@ -149,3 +150,55 @@ def test_human_render_streams_every_step(tmp_path):
     assert attitude["step"].size == steps + 1  # reset + every step
     assert "/agents/env/series/attitude_estimated_deg/vehicle_0" in temporal
     assert any("reward" in e for e in temporal), sorted(temporal)
+
+
+def test_step_needs_a_live_episode():
+    # Regression (issue 27 row 10): step() after terminated (without reset) and after close()
+    # were accepted silently, stepping a finished episode.
+    env = TvcEnv("attitude_tracking", overrides={"termination": {"episode_s": 0.02}})
+    with pytest.raises(RuntimeError, match=r"step\(\) before the first reset\(\)"):
+        env.step(np.zeros(4, np.float32))
+    env.reset(seed=0)
+    env.step(np.zeros(4, np.float32))
+    _, _, terminated, truncated, _ = env.step(np.zeros(4, np.float32))
+    assert truncated and not terminated  # 2 steps of 0.01 s
+    with pytest.raises(RuntimeError, match="after the episode ended.*call reset"):
+        env.step(np.zeros(4, np.float32))
+    env.reset()
+    env.step(np.zeros(4, np.float32))  # a reset starts the next one
+    fall = TvcEnv("attitude_tracking")
+    fall.reset(seed=0)
+    for _ in range(2000):  # full thrust down, limits hit long before the time limit
+        _, _, terminated, truncated, _ = fall.step(np.array([1.0, 1.0, 1.0, -1.0], np.float32))
+        if terminated:
+            break
+    assert terminated and not truncated
+    with pytest.raises(RuntimeError, match="after the episode ended"):
+        fall.step(np.zeros(4, np.float32))
+    env.close()
+    with pytest.raises(RuntimeError, match=r"step\(\) after close\(\)"):
+        env.step(np.zeros(4, np.float32))
+    with pytest.raises(RuntimeError, match=r"reset\(\) after close\(\)"):
+        env.reset()
+
+
+def test_empty_observation_fields_are_a_config_error():
+    with pytest.raises(ConfigError, match="observation.fields: empty: the env would observe"):
+        TvcEnv("hover", overrides={"observation": {"fields": []}})
+
+
+@pytest.mark.parametrize("seed", [np.int64(5), np.uint32(5), 5])
+def test_one_seed_rule_for_single_and_vector_envs(seed):
+    # numpy integers were rejected by the single env and accepted by the vector env.
+    single, vector = TvcEnv("hover"), TvcVectorEnv(2, "hover")
+    obs, _ = single.reset(seed=seed)
+    obs_vec, _ = vector.reset(seed=seed)
+    np.testing.assert_array_equal(obs, obs_vec[0])  # sub-env 0 is the single env, seed 5
+    obs_list, _ = vector.reset(seed=[seed, np.int64(6)])
+    np.testing.assert_array_equal(obs_list[0], obs)
+    for bad, error in ((True, TypeError), (5.0, TypeError), ("5", TypeError), (-1, ValueError),
+                       (2**64, ValueError)):  # fmt: skip
+        with pytest.raises(error, match="seed must be"):
+            single.reset(seed=bad)
+        with pytest.raises(error, match="seed must be"):
+            vector.reset(seed=bad if not isinstance(bad, float | str) else [bad, 1])

@@ -106,8 +106,11 @@ def test_attitude_error_and_reference_observations_match_scipy():
 
 
 def test_hover_kick_adds_the_drawn_rate_at_its_time():
-    kicked = TvcEnv("hover", overrides=TRUE)
-    calm = TvcEnv("hover", overrides={**TRUE, "task": {"disturbance": {"rate_deg_s": 0.0}}})
+    # Open-loop (zero actions) the vehicle drifts past the attitude limit before the kick: the
+    # limits are widened so that the episode runs through it (a step after the end is refused).
+    loose = {**TRUE, "termination": {"max_attitude_error_deg": 180.0, "max_rate_deg_s": 5000.0}}
+    kicked = TvcEnv("hover", overrides=loose)
+    calm = TvcEnv("hover", overrides={**loose, "task": {"disturbance": {"rate_deg_s": 0.0}}})
     _, info = kicked.reset(seed=4)
     calm.reset(seed=4)
     task = info["episode"]["task"]

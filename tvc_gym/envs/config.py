@@ -201,6 +201,9 @@ class ObservationConfig(FrozenModel):
 
     @model_validator(mode="after")
     def _check(self) -> ObservationConfig:
+        if self.fields is not None and not self.fields:
+            what, allowed = "empty: the env would observe nothing", "null (the task's defaults)"
+            raise FieldProblems([Problem("fields", what, allowed + " or field names", [])])
         if self.fields is not None:
             names = feature_names()
             bad = [f for f in self.fields if f not in names]

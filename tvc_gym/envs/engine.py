@@ -45,6 +45,27 @@ from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.physics.simulator import Simulator
 from tvc_gym.physics.wind.field import WindField
 
+MAX_SEED = 2**64
+"""Seeds are integers in ``[0, MAX_SEED)`` (the episode streams' 64-bit words)."""
+
+
+def checked_seed(seed: Any) -> int | None:
+    """The one seed rule of the single and the vector env, a valid seed as a Python int.
+
+    None, or an integer (Python or numpy, not bool) in ``[0, MAX_SEED)``.
+
+    Raises:
+        TypeError: For a bool, float, text or other non-integer.
+        ValueError: For a negative or too large integer.
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be None or an integer, got {seed!r} ({type(seed).__name__})")
+    if not 0 <= int(seed) < MAX_SEED:
+        raise ValueError(f"seed must be in [0, 2**64), got {seed}")
+    return int(seed)
+
 
 class StepOutputs(NamedTuple):
     """Per-step copies of the engine's outputs (``Engine.new_outputs``), written by the step."""

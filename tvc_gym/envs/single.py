@@ -38,7 +38,7 @@ import gymnasium as gym
 import numpy as np
 
 from tvc_gym.envs.config import EnvConfig, load_env_config
-from tvc_gym.envs.engine import Engine
+from tvc_gym.envs.engine import Engine, checked_seed
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.tasks import reference_attitude
 from tvc_gym.envs.termination import TERMINATION_REASONS
@@ -92,6 +92,7 @@ class TvcEnv(gym.Env):
         self._action_buffer = np.zeros((1, *self._action_shape))
         self._action_row = self._action_buffer[0]
         self._dt = self.engine.control_dt_s
+        self._ended: str | None = "before the first reset()"  # why step() needs a reset now
 
     @property
     def control_dt_s(self) -> float:
@@ -101,7 +102,14 @@ class TvcEnv(gym.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Start an episode: sampled from the episode stream, or ``options["replay"]``."""
+        """Start an episode: sampled from the episode stream, or ``options["replay"]``.
+
+        ``seed``: None or an integer in ``[0, 2**64)``, numpy integers included (the vector env's
+        rule, ``tvc_gym.envs.engine.checked_seed``).
+        """
+        if self._ended == "after close()":
+            raise RuntimeError("reset() after close(): make a new env")
+        seed = checked_seed(seed)
         super().reset(seed=seed)
         engine = self.engine
         if seed is not None:
@@ -115,6 +123,7 @@ class TvcEnv(gym.Env):
                 raise ValueError(f"unknown reset options {unknown}; known: replay")
             replay = options.get("replay")
         engine.reset_rows(_ROW0, None if replay is None else [replay])
+        self._ended = None
         info = {
             "state": self._state_row.copy(),
             "time_s": 0.0,
@@ -125,7 +134,15 @@ class TvcEnv(gym.Env):
         return self._obs_row.copy(), info
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """One control step; see the module docstring for ``info``."""
+        """One control step; see the module docstring for ``info``.
+
+        Raises:
+            RuntimeError: Before the first ``reset``, after the episode ended (terminated or
+                truncated) until the next ``reset``, and after ``close``.
+        """
+        if self._ended is not None:
+            closed = self._ended == "after close()"
+            raise RuntimeError(f"step() {self._ended}" + ("" if closed else ": call reset() first"))
         engine = self.engine
         if getattr(action, "shape", None) != self._action_shape:
             shape = np.shape(action)
@@ -144,13 +161,10 @@ class TvcEnv(gym.Env):
         info["termination_reason"] = TERMINATION_REASONS[code]
         if self.render_mode == "human":
             self._stream(new_episode=False)
-        return (
-            self._obs_row.copy(),
-            float(engine.reward[0]),
-            code != 0,
-            bool(engine.truncated[0]),
-            info,
-        )
+        truncated = bool(engine.truncated[0])
+        if code != 0 or truncated:
+            self._ended = "after the episode ended (terminated or truncated)"
+        return self._obs_row.copy(), float(engine.reward[0]), code != 0, truncated, info
 
     def reference_q_body_to_ned(self) -> np.ndarray:
         """(4,) the reference attitude at the current time (scalar-first quaternion)."""
@@ -205,7 +219,8 @@ class TvcEnv(gym.Env):
         )
 
     def close(self) -> None:
-        """Close the rerun stream of ``render_mode="human"``, if open."""
+        """Close the rerun stream of ``render_mode="human"``, if open; the env steps no more."""
+        self._ended = "after close()"
         if self._live is not None:
             self._live.close()
             self._live = None

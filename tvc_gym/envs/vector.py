@@ -26,7 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from tvc_gym.envs.config import EnvConfig, load_env_config
-from tvc_gym.envs.engine import Engine
+from tvc_gym.envs.engine import Engine, checked_seed
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.tasks import T_OPERATING_POINT
 from tvc_gym.envs.termination import REASON_ARRAY
@@ -103,12 +103,13 @@ class TvcVectorEnv(VectorEnv):
         """Reset all sub-envs (or ``options["reset_mask"]``); seed i is ``seed + i``."""
         engine, n = self.engine, self.num_envs
         if isinstance(seed, (int, np.integer)):
-            self._np_random, self._np_random_seed = gym.utils.seeding.np_random(int(seed))
-            seeds: list[int | None] = [int(seed) + i for i in range(n)]
+            seed = checked_seed(seed)  # the single env's rule (a bool is refused)
+            self._np_random, self._np_random_seed = gym.utils.seeding.np_random(seed)
+            seeds: list[int | None] = [checked_seed(seed + i) for i in range(n)]
         elif seed is None:
             seeds = [None] * n
         else:
-            seeds = list(seed)
+            seeds = [checked_seed(s) for s in seed]
             if len(seeds) != n:
                 raise ValueError(f"seed must be an int or {n} seeds, got {len(seeds)}")
         options = {} if options is None else dict(options)
