@@ -27,11 +27,11 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
+from tvc_gym.config.base import ReadOnlyMapping
 from tvc_gym.config.reading import MISSING, format_problem, load_yaml, split_provenance
 from tvc_gym.config.vehicle import ConfigError, VehicleConfig
 from tvc_gym.data import AERO_TABLE_SUFFIX, vehicles_dir
@@ -157,9 +157,9 @@ def load_vehicle(name_or_path: str | os.PathLike[str]) -> Vehicle:
         name=config.name,
         config=config,
         aero=aero,
-        provenance=MappingProxyType(provenance),
+        provenance=ReadOnlyMapping(provenance),
         params=pack_params(config, reference),
-        aero_reference=MappingProxyType(dict(reference)),
+        aero_reference=ReadOnlyMapping(reference),
     )
 
 

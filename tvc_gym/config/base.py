@@ -21,14 +21,41 @@ from __future__ import annotations
 import copy
 from collections.abc import Mapping
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, TypeVar
 
 from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError
 
 from tvc_gym.config.reading import ConfigError, split_provenance, validation_problems
 
-__all__ = ["FrozenModel", "ProvenanceModel", "parse_model"]
+__all__ = ["FrozenModel", "ProvenanceModel", "ReadOnlyMapping", "parse_model"]
+
+
+class ReadOnlyMapping(Mapping):
+    """A read-only view of a private dict copy: ``types.MappingProxyType`` that pickles.
+
+    Configs, vehicles and envs go through ``pickle`` and ``copy.deepcopy`` (``mappingproxy``
+    refuses both).
+    """
+
+    __slots__ = ("_data",)
+
+    def __init__(self, data: Mapping[Any, Any] | None = None) -> None:
+        self._data = dict(data or {})
+
+    def __getitem__(self, key: Any) -> Any:
+        return self._data[key]
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __repr__(self) -> str:
+        return f"ReadOnlyMapping({self._data!r})"
+
+    def __reduce__(self):
+        return type(self), (self._data,)
 
 
 class FrozenModel(BaseModel):
@@ -58,7 +85,7 @@ class FrozenModel(BaseModel):
         if isinstance(provenance, Mapping):
             updated = set(update)
             kept = {k: v for k, v in provenance.items() if not updated & set(k.split("."))}
-            private["_provenance"] = MappingProxyType(kept)
+            private["_provenance"] = ReadOnlyMapping(kept)
         for name, value in private.items():
             setattr(result, name, copy.deepcopy(value) if deep else value)
         return result
@@ -70,7 +97,7 @@ class ProvenanceModel(FrozenModel):
     ``parse_model`` fills ``provenance``; a model built directly has none.
     """
 
-    _provenance: Mapping[str, str] = PrivateAttr(default_factory=lambda: MappingProxyType({}))
+    _provenance: Mapping[str, str] = PrivateAttr(default_factory=ReadOnlyMapping)
 
     @property
     def provenance(self) -> Mapping[str, str]:
@@ -127,5 +154,5 @@ def parse_model(
     if problems:
         raise ConfigError(problems, origin)
     if keeps_provenance:
-        config._provenance = MappingProxyType(dict(provenance))
+        config._provenance = ReadOnlyMapping(provenance)
     return config

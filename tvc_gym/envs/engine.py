@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from tvc_gym.config.base import ReadOnlyMapping
 from tvc_gym.config.packing import pack_estimator, pack_sensors, pack_wind
 from tvc_gym.config.randomization import wind_config
 from tvc_gym.config.wind import WindConfig
@@ -190,6 +190,18 @@ class Engine:
         self._ws_owned = ()
         self._bind_workspace()
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle and ``copy.deepcopy`` without the compiled handle (it does not pickle)."""
+        state = self.__dict__.copy()
+        state["_ws"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore, then rebind the handle to the restored arrays (the copy's own)."""
+        self.__dict__.update(state)
+        self._copying = False  # the new handle writes the engine's own outputs
+        self._bind_workspace()
+
     def _owned_arrays(self) -> tuple:
         """The owners' arrays that a reset may reallocate (the workspace holds them)."""
         wind, suite = self.wind, self.source.suite
@@ -254,7 +266,7 @@ class Engine:
             **{f"out_{name}": a for name, a in self._own_outputs()._asdict().items()},
         }  # fmt: skip
         self._ws = workspace.build(values)
-        self._arrays = MappingProxyType(
+        self._arrays = ReadOnlyMapping(
             {
                 **values,
                 "sampling": self._sampling,

@@ -85,14 +85,23 @@ class TvcEnv(gym.Env):
         self._rerun_recording = rerun_recording
         self._offsets = np.zeros(3)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.engine.control_dt_s)}
+        self._action_shape = self.action_space.shape
+        self._action_buffer = np.zeros((1, *self._action_shape))
+        self._bind_views()
+        self._dt = self.engine.control_dt_s
+        self._ended: str | None = "before the first reset()"  # why step() needs a reset now
+
+    def _bind_views(self) -> None:
+        """Row-0 views of the engine's arrays (the step reads and writes through them)."""
         self._reward_view = self.engine.terms[0]
         self._obs_row = self.engine.obs[0]
         self._state_row = self.engine.sim.state[0]
-        self._action_shape = self.action_space.shape
-        self._action_buffer = np.zeros((1, *self._action_shape))
         self._action_row = self._action_buffer[0]
-        self._dt = self.engine.control_dt_s
-        self._ended: str | None = "before the first reset()"  # why step() needs a reset now
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """After ``pickle`` or ``copy.deepcopy`` (which copy a view as a separate array)."""
+        self.__dict__.update(state)
+        self._bind_views()
 
     @property
     def control_dt_s(self) -> float:
