@@ -13,6 +13,7 @@ from tvc_gym.config.randomization import INTENSITIES, TURBULENCE_MODELS, Randomi
 from tvc_gym.envs.engine import uniform_rows
 from tvc_gym.envs.sampling import ParameterSampler
 from tvc_gym.envs.vector import TvcVectorEnv
+from tvc_gym.evaluation.suite import wind_overrides
 from tvc_gym.physics.actuators import servo_discretization
 from tvc_gym.physics.rng import seed_streams
 from tvc_gym.physics.sensing.suite import SensorSuite
@@ -140,3 +141,41 @@ def test_sensor_noise_and_wind_are_randomized_per_vehicle(trained):
         speed = math.hypot(*described["steady_ned_m_s"][:2])
         assert speed == pytest.approx(chosen[i, 2], rel=1e-12)
     assert np.all((chosen[:, 2] >= 0.0) & (chosen[:, 2] <= 2.0))
+
+
+KNOT_M_S = 0.514444
+
+
+@pytest.mark.parametrize("set_name", ["train", "eval"])
+def test_an_explicit_wind_wins_over_the_sets_draw(set_name):
+    # Regression (issue 27 row 6): with randomization train/eval an explicit wind.turbulence was
+    # silently replaced by the set's draw (asked severe, got none or light), and so was the
+    # benchmark's "wind: moderate" shorthand (moderate Dryden + 4 m/s steady) under eval.
+    severe = {"model": "dryden", "intensity": "severe"}
+    envs = TvcVectorEnv(16, "attitude_tracking", overrides={
+        "randomization": set_name, "wind": {"turbulence": severe}})  # fmt: skip
+    envs.reset(seed=3)
+    for i in range(16):
+        described = envs.engine.wind.describe(i)["turbulence"]
+        assert described["model"] == "dryden", described
+        assert described["w20_m_s"] == pytest.approx(45.0 * KNOT_M_S, rel=1e-3)  # severe: 45 kt
+    assert np.all(envs.engine.record_wind[:, 0] == -1.0)  # recorded: the env's own turbulence
+    speeds = envs.engine.record_wind[:, 2]
+    assert np.all(speeds >= 0.0) and np.unique(speeds).size == 16  # steady wind still drawn
+    record = envs.engine.episode_record(0)
+    assert record["wind"]["turbulence_model"] == -1
+    envs.reset(options={"replay": [record], "reset_mask": np.arange(16) == 0})
+    replayed = envs.engine.wind.describe(0)["turbulence"]  # replays alike
+    assert replayed["w20_m_s"] == pytest.approx(45.0 * KNOT_M_S, rel=1e-3)
+    shorthand = {"randomization": "eval", "wind": wind_overrides("moderate")}
+    bench = TvcVectorEnv(8, "attitude_tracking", overrides=shorthand)
+    bench.reset(seed=2000)
+    for i in range(8):
+        described = bench.engine.wind.describe(i)
+        assert described["turbulence"]["model"] == "dryden"
+        assert described["turbulence"]["w20_m_s"] == pytest.approx(30.0 * KNOT_M_S, rel=1e-3)
+        assert math.hypot(*described["steady_ned_m_s"][:2]) == pytest.approx(4.0, rel=1e-12)
+    # Without an explicit wind the set's draw applies, as before.
+    drawn = TvcVectorEnv(16, "attitude_tracking", overrides={"randomization": set_name})
+    drawn.reset(seed=3)
+    assert {TURBULENCE_MODELS[int(m)] for m in drawn.engine.record_wind[:, 0]} == {"none", "dryden"}

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
+from tvc_gym.data import vehicles_dir
 from tvc_gym.envs.rewards import REWARD_KEYS
 from tvc_gym.envs.single import TvcEnv
+from tvc_gym.envs.termination import DIVERGED_RATE_RAD_S
 from tvc_gym.physics import state as sx
 from tvc_gym.physics.atmosphere import G0
 
@@ -56,6 +59,26 @@ def test_divergence_terminates_with_finite_observation_and_reward():
     assert np.all(np.isfinite(obs)) and obs in env.observation_space
     assert reward == -10.0 and info["reward_termination"] == -10.0
     assert all(info[key] == 0.0 for key in REWARD_KEYS if key != "reward_termination")
+
+
+def test_physically_impossible_state_is_diverged_before_any_other_reason(tmp_path):
+    # Regression (issue 27 row 8): a legal but absurd vehicle (inertia 1e-6 kg m^2) spun to
+    # ~1e14 rad/s in one step and the episode ended as ground_contact.
+    for name in ("tvc_av.yaml", "tvc_av_aero.yaml"):
+        (tmp_path / name).write_text((vehicles_dir() / name).read_text())
+    path = tmp_path / "tvc_av.yaml"
+    text = path.read_text()
+    for axis in ("ixx", "iyy", "izz"):
+        text = re.sub(rf"{axis}: {{value: [0-9.]+,", f"{axis}: {{value: 1.0e-6,", text)
+    path.write_text(text)
+    env = TvcEnv("hover", overrides={"observation": {"source": "true"}, "vehicle": str(path)})
+    env.reset(seed=0)
+    _, reward, terminated, _, info = env.step(np.array([0.5, -0.5, 0.5, 0.0], np.float32))
+    rate = np.linalg.norm(info["state"][sx.OMEGA_BODY])
+    assert rate > DIVERGED_RATE_RAD_S and -info["state"][sx.POS_D] <= 0.0  # both conditions hold
+    assert terminated and info["termination_reason"] == "diverged" and reward == -10.0
+    # The bound sits far above any configurable limit (max_rate_deg_s <= 5000).
+    assert DIVERGED_RATE_RAD_S > 100.0 * math.radians(5000.0)
 
 
 def test_attitude_limit_fires_at_the_limit():

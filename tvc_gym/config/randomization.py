@@ -286,19 +286,43 @@ def _turbulence(base: TurbulenceConfig, model: int, intensity: int) -> Turbulenc
     return TurbulenceConfig.model_validate(data)
 
 
-def wind_config(base: WindConfig, choice: np.ndarray) -> WindConfig:
-    """``base`` with one wind choice applied (a row of ``ParameterSampler.draw``).
+def applied_wind_choices(base: WindConfig, choices: np.ndarray) -> np.ndarray:
+    """The precedence of an env's own wind over a set's draw: the choices actually applied.
+
+    An env configuration that gives ``wind.turbulence`` keeps it (model, intensity and the rest:
+    model index -1 in the choice), one that gives ``wind.steady`` keeps its steady wind (speed
+    NaN); the set's draw applies to what the env leaves at its default. So ``wind: moderate`` in a
+    suite with ``randomization: eval`` flies moderate Dryden turbulence and the 4 m/s wind, with
+    the set's other parameters drawn (before, the draw silently replaced both).
 
     Args:
         base: The env's wind configuration.
-        choice: (4,) turbulence model index, intensity index, steady speed [m/s] (NaN: keep the
-            base's steady wind), direction it blows from [deg].
+        choices: (k, 4) draws of ``ParameterSampler.draw`` (modified in place and returned).
     """
-    update = {"turbulence": _turbulence(base.turbulence, int(choice[0]), int(choice[1]))}
+    if "turbulence" in base.model_fields_set:
+        choices[:, 0:2] = -1.0
+    if "steady" in base.model_fields_set:
+        choices[:, 2:4] = np.nan
+    return choices
+
+
+def wind_config(base: WindConfig, choice: np.ndarray) -> WindConfig:
+    """``base`` with one wind choice applied (a row of ``applied_wind_choices``).
+
+    Args:
+        base: The env's wind configuration.
+        choice: (4,) turbulence model index (-1: keep the base's turbulence), intensity index,
+            steady speed [m/s] (NaN: keep the base's steady wind), direction it blows from [deg].
+    """
+    update = {}
+    if choice[0] >= 0:
+        update["turbulence"] = _turbulence(base.turbulence, int(choice[0]), int(choice[1]))
     if not np.isnan(choice[2]):
         update["steady"] = SteadyWindConfig(
             speed_m_s=float(choice[2]), direction_from_deg=float(choice[3])
         )
+    if not update:
+        return base
     return base.model_copy(update=update)  # validated anew (config.base.FrozenModel)
 
 

@@ -398,7 +398,7 @@ def load_env_config(
     """
     origin = None
     if isinstance(config, EnvConfig):
-        data: Any = config.model_dump()
+        data: Any = config.model_dump(exclude_unset=True)  # what was given (wind precedence)
     elif config is None:
         data = PRESETS["attitude_tracking"]
     elif isinstance(config, str) and config in PRESETS:

@@ -22,7 +22,7 @@ import numpy as np
 
 from tvc_gym.config.base import ReadOnlyMapping
 from tvc_gym.config.packing import pack_estimator, pack_sensors, pack_wind
-from tvc_gym.config.randomization import wind_config
+from tvc_gym.config.randomization import applied_wind_choices, wind_config
 from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import observe as kn
@@ -320,7 +320,7 @@ class Engine:
                 values, noise, winds = self._sample_parameters(words[:, kn.W_PARAMETERS].copy())
                 self.record_parameters[rows] = values
                 self.record_noise_scale[rows] = noise
-                self.record_wind[rows] = winds
+                self.record_wind[rows] = applied_wind_choices(self.config.wind, winds)
         else:
             self._unpack(rows, replay, start, start_cmd)
         values = self.record_parameters[rows]

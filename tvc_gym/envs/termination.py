@@ -1,7 +1,10 @@
 """Termination: named reasons, checked in a fixed order, on the true state.
 
 Order (the first that holds names the step): ``diverged`` (non-finite state or observation, or
-the simulator's divergence flag: no NaN ever reaches an observation), ``ground_contact``
+the simulator's divergence flag: no NaN ever reaches an observation; or a physically impossible
+state, a body rate above ``DIVERGED_RATE_RAD_S`` or an airspeed above ``DIVERGED_SPEED_M_S``:
+an integration that blew up, e.g. a legal but absurd vehicle with 1e-6 kg m^2 of inertia spun to
+4.5e14 rad/s in one step and fell through the ground), ``ground_contact``
 (altitude <= ``ground_altitude_m``), ``altitude_limit`` (above ``max_altitude_m``),
 ``attitude_limit`` (the counted components of the true attitude error exceed
 ``max_attitude_error_deg``), ``rate_limit`` (|omega| > ``max_rate_deg_s``), ``airspeed_limit``
@@ -31,6 +34,11 @@ TERMINATION_REASONS = (
 """Reason names by code (``info["termination_code"]``)."""
 
 NONE, DIVERGED, GROUND, ALTITUDE, ATTITUDE, RATE, AIRSPEED, DISTANCE = range(8)
+
+DIVERGED_RATE_RAD_S = 1.0e4
+"""Body rate [rad/s] no airframe reaches (~95 000 rpm; the config's limit is <= 5000 deg/s)."""
+DIVERGED_SPEED_M_S = 1.0e4
+"""Airspeed [m/s] no flight in the atmosphere reaches (the config's limit is <= 200 m/s)."""
 
 REASON_ARRAY = np.array(TERMINATION_REASONS, dtype=object)
 """The names as an object array, for vectorized lookup by code."""
@@ -76,6 +84,9 @@ def termination_code(finite, altitude, error, omega, airspeed, distance, limits)
     """
     if not finite:
         return DIVERGED
+    rate = math.sqrt(omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2)
+    if rate > DIVERGED_RATE_RAD_S or not airspeed <= DIVERGED_SPEED_M_S:
+        return DIVERGED  # physically impossible: before any limit the blown-up state crossed
     if altitude <= limits[L_GROUND]:
         return GROUND
     if altitude > limits[L_MAX_ALTITUDE]:
@@ -85,7 +96,7 @@ def termination_code(finite, altitude, error, omega, airspeed, distance, limits)
         counted += limits[L_ATTITUDE_AXES + k] * error[k] * error[k]
     if math.sqrt(counted) > limits[L_MAX_ATTITUDE]:
         return ATTITUDE
-    if math.sqrt(omega[0] ** 2 + omega[1] ** 2 + omega[2] ** 2) > limits[L_MAX_RATE]:
+    if rate > limits[L_MAX_RATE]:
         return RATE
     if airspeed < limits[L_MIN_AIRSPEED] or airspeed > limits[L_MAX_AIRSPEED]:
         return AIRSPEED
