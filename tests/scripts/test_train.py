@@ -209,3 +209,75 @@ def test_override_typos_are_named_before_anything_is_written(tmp_path, capsys):
     wrong_id = _recipe(tmp_path, "id.yaml", env={**TINY["env"], "id": "TvcGym/Hovr-v0"})
     with pytest.raises(ConfigError, match="env.id: env id 'TvcGym/Hovr-v0' not registered"):
         load_train_config(wrong_id)
+
+
+def _interrupted_run(tmp_path, monkeypatch, at_calls, exc=KeyboardInterrupt):
+    """A run stopped by ``exc`` raised from the checkpoint callback after ``at_calls`` steps."""
+    calls = {"n": 0}
+    original = callbacks.CheckpointCallback._on_step
+
+    def stop(self):
+        calls["n"] += 1
+        if calls["n"] == at_calls:
+            raise exc()
+        return original(self)
+
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", stop)
+    out = tmp_path / "run"
+    recipe = _recipe(tmp_path, evaluation={**TINY["evaluation"], "every_steps": 256,
+                                           "record_every": 0})  # fmt: skip
+    code = train(["--config", str(recipe), "--out", str(out), "--no-progress"])
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", original)
+    return out, code
+
+
+def test_damaged_checkpoint_is_skipped_and_metrics_cut_back(tmp_path, monkeypatch, capsys):
+    # Regression (issue 27 row 4): a truncated checkpoint made --resume a traceback (exit 1);
+    # deleting it by hand then duplicated metrics.csv rows and wall time ran backwards.
+    out, code = _interrupted_run(tmp_path, monkeypatch, 400)  # 1600 env steps
+    assert code == 130
+    steps = sorted((out / "checkpoints").glob("step_*"))
+    assert [p.name for p in steps] == ["step_000000001024", "step_000000001600"]
+    state = json.loads((steps[-1] / "state.json").read_text())
+    assert state["files"]["model.zip"] == file_sha256(steps[-1] / "model.zip")
+    assert callbacks.verify_checkpoint(steps[-1]) is None
+    zipped = steps[-1] / "model.zip"
+    zipped.write_bytes(zipped.read_bytes()[:5000])  # truncated
+    assert "model.zip damaged" in callbacks.verify_checkpoint(steps[-1])
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [int(r["timesteps"]) for r in rows] == [256, 512, 768, 1024, 1280, 1536]
+    capsys.readouterr()
+    assert train(["--resume", "--out", str(out), "--total-steps", "1536", "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert f"skipping damaged checkpoint {steps[-1]}: model.zip damaged" in err
+    assert "resuming" in err and "step_000000001024" in err
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [int(r["timesteps"]) for r in rows] == [256, 512, 768, 1024, 1280, 1536]  # no dupes
+    walls = [float(r["wall_s"]) for r in rows]
+    assert walls == sorted(walls)  # wall time does not run backwards
+    for name in ("state.json", "vecnormalize.pkl"):  # no intact checkpoint left: named
+        for step in (out / "checkpoints").glob("step_*"):
+            (step / name).write_text("{")
+    with pytest.raises(FileNotFoundError, match="no intact checkpoint: .*step_"):
+        from tvc_gym.training.run import resume
+
+        resume(out, progress=False, log=lambda text: None)
+    assert train(["--resume", "--out", str(out), "--no-progress"]) == 2
+
+
+def test_sigterm_saves_a_checkpoint_like_ctrl_c(tmp_path, monkeypatch):
+    # Regression (issue 27 row 5): SIGTERM (schedulers, containers, Ray) exited 143 with nothing
+    # saved since the last periodic checkpoint.
+    import os
+    import signal
+
+    out, code = _interrupted_run(
+        tmp_path, monkeypatch, 300, exc=lambda: os.kill(os.getpid(), signal.SIGTERM)
+    )
+    assert code == 143
+    (checkpoint, *_) = sorted((out / "checkpoints").glob("step_*"), reverse=True)
+    state = json.loads((checkpoint / "state.json").read_text())
+    assert state["reason"] == "terminated" and state["timesteps"] == 1200
+    assert callbacks.verify_checkpoint(checkpoint) is None
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # the handler is restored
+    assert train(["--resume", "--out", str(out), "--no-progress"]) == 0

@@ -37,7 +37,10 @@ __all__ = [
     "TimingCallback",
     "is_better",
     "observation_metadata",
+    "intact_checkpoint",
     "save_model_dir",
+    "truncate_metrics",
+    "verify_checkpoint",
 ]
 
 CSV_COLUMNS = (
@@ -391,6 +394,8 @@ class CheckpointCallback(BaseCallback):
         if self.replay_buffer and hasattr(self.model, "save_replay_buffer"):
             self.model.save_replay_buffer(tmp / "replay_buffer.pkl")
         state = {"timesteps": int(self.model.num_timesteps), "reason": reason, **self.state()}
+        # state.json last, with a checksum of every file: verify_checkpoint reads them back
+        state["files"] = {f.name: file_sha256(f) for f in sorted(tmp.iterdir())}
         (tmp / "state.json").write_text(json.dumps(state, indent=2) + "\n")
         shutil.rmtree(directory, ignore_errors=True)
         tmp.rename(directory)  # a checkpoint folder is complete or absent
@@ -400,11 +405,82 @@ class CheckpointCallback(BaseCallback):
         return directory
 
 
-def latest_checkpoint(run_dir: Path) -> Path | None:
-    """The newest complete ``checkpoints/step_*`` folder of a run, or None."""
+def verify_checkpoint(directory: Path) -> str | None:
+    """What is wrong with a checkpoint folder (None: intact).
+
+    ``state.json`` must be a JSON object with ``timesteps``; every file it lists must be there
+    with its SHA-256 (checkpoints older than the checksums: ``model.zip`` must pass its CRCs).
+    """
+    import zipfile
+
+    try:
+        state = json.loads((directory / "state.json").read_text())
+    except (OSError, ValueError) as exc:
+        return f"state.json unreadable ({exc})"
+    if not isinstance(state, dict) or not isinstance(state.get("timesteps"), int):
+        return "state.json has no timesteps"
+    files = state.get("files")
+    if isinstance(files, dict):
+        for name, digest in files.items():
+            path = directory / name
+            if not path.is_file():
+                return f"{name} missing"
+            if file_sha256(path) != digest:
+                return f"{name} damaged (SHA-256 differs from state.json)"
+        return None
+    try:
+        with zipfile.ZipFile(directory / "model.zip") as archive:
+            bad = archive.testzip()
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+        return f"model.zip damaged ({exc})"
+    return None if bad is None else f"model.zip damaged ({bad} fails its CRC)"
+
+
+def intact_checkpoint(run_dir: Path, warn: Any = None) -> Path | None:
+    """The newest checkpoint that passes ``verify_checkpoint``; each newer bad one is named.
+
+    Args:
+        run_dir: The run directory.
+        warn: Called with one line per skipped checkpoint (default: print to stderr).
+
+    Raises:
+        FileNotFoundError: If checkpoints exist but none is intact (each one named).
+    """
+    warn = warn or (lambda text: print(text, file=sys.stderr))
     root = Path(run_dir) / "checkpoints"
-    done = sorted(p for p in root.glob("step_*") if (p / "state.json").is_file())
-    return done[-1] if done else None
+    found = sorted((p for p in root.glob("step_*") if not p.name.endswith(".tmp")), reverse=True)
+    bad = []
+    for directory in found:
+        problem = verify_checkpoint(directory)
+        if problem is None:
+            return directory
+        bad.append(f"{directory}: {problem}")
+        warn(f"warning: skipping damaged checkpoint {directory}: {problem}")
+    if bad:
+        raise FileNotFoundError("no intact checkpoint: " + "; ".join(bad))
+    return None
+
+
+def truncate_metrics(run_dir: Path, timesteps: int) -> int:
+    """Drop the ``metrics.csv`` rows after ``timesteps`` (a resume redoes them); rows dropped.
+
+    Rewritten through a temporary file, so an interruption leaves the old or the new file.
+    """
+    path = Path(run_dir) / "metrics.csv"
+    if not path.is_file():
+        return 0
+    with path.open(newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    kept = [row for row in rows if int(float(row.get("timesteps") or 0)) <= timesteps]
+    if len(kept) == len(rows):
+        return 0
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(kept)
+    tmp.replace(path)
+    return len(rows) - len(kept)
 
 
 class ProgressCallback(BaseCallback):

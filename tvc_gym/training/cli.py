@@ -38,7 +38,9 @@ def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None, prog: str = "tvc-train") -> int:
-    """Run the training command line; returns the exit code (0 done, 2 bad input, 130 Ctrl-C).
+    """Run the training command line; returns the exit code.
+
+    0 done, 2 bad input, 130 Ctrl-C, 143 SIGTERM (both after saving a checkpoint).
 
     Args:
         argv: Arguments (default ``sys.argv[1:]``).
@@ -77,8 +79,10 @@ def main(argv: Sequence[str] | None = None, prog: str = "tvc-train") -> int:
     except (ConfigError, FileNotFoundError, FileExistsError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as exc:  # a checkpoint was saved (tvc_gym.training.run)
+        from tvc_gym.training.run import Terminated
+
+        return 143 if isinstance(exc, Terminated) else 130
     last = summary.get("last_evaluation") or {}
     print(
         f"trained {summary['timesteps']} steps in {summary['wall_s_this_session']:.0f} s "

@@ -11,18 +11,24 @@ Run directory (``scripts/train.py --out DIR``)::
     final/              the model at the end of training (same files)
     summary.json        wall-clock, steps/s, last evaluation
 
-``train(config, run_dir)`` starts a run; ``resume(run_dir)`` continues the newest checkpoint up to
-``total_steps`` (which may be raised). A ``KeyboardInterrupt`` (Ctrl-C) saves a checkpoint
-(``reason: interrupted``) before it propagates.
+``train(config, run_dir)`` starts a run; ``resume(run_dir)`` continues the newest intact
+checkpoint up to ``total_steps`` (which may be raised): every checkpoint's ``state.json`` holds
+the SHA-256 of its files, a damaged one is skipped with a warning naming it, and the
+``metrics.csv`` rows after the resumed step are dropped (they are redone). A
+``KeyboardInterrupt`` (Ctrl-C) or SIGTERM saves a checkpoint (``reason: interrupted`` /
+``terminated``) at the current step before it propagates (exit 130 / 143).
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib.metadata
 import importlib.util
 import json
 import platform
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -35,8 +41,9 @@ from tvc_gym.training.callbacks import (
     EvaluationCallback,
     ProgressCallback,
     TimingCallback,
-    latest_checkpoint,
+    intact_checkpoint,
     save_model_dir,
+    truncate_metrics,
 )
 from tvc_gym.training.config import TrainConfig, load_train_config
 from tvc_gym.training.factory import (
@@ -47,7 +54,15 @@ from tvc_gym.training.factory import (
     make_vector_env,
 )
 
-__all__ = ["TENSORBOARD_MESSAGE", "package_versions", "resume", "tensorboard_available", "train"]
+__all__ = [
+    "TENSORBOARD_MESSAGE",
+    "Terminated",
+    "package_versions",
+    "resume",
+    "tensorboard_available",
+    "terminate_as_interrupt",
+    "train",
+]
 
 TENSORBOARD_MESSAGE = (
     "TensorBoard logging is off: the tensorboard package is not installed "
@@ -55,6 +70,31 @@ TENSORBOARD_MESSAGE = (
 )
 
 PACKAGES = ("tvc-gym", "stable-baselines3", "torch", "gymnasium", "numpy", "numba", "scipy")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (schedulers, containers, Ray) during training: handled as Ctrl-C is."""
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """While training, SIGTERM raises ``Terminated`` (a checkpoint is saved, as on Ctrl-C).
+
+    Only in the main thread (signal handlers cannot be set elsewhere); the previous handler is
+    restored on exit.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Terminated(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def tensorboard_available() -> bool:
@@ -137,12 +177,14 @@ def _run(
     steps_before = model.num_timesteps
     try:
         if remaining > 0:
-            model.learn(remaining, callback=callbacks, reset_num_timesteps=False,
-                        progress_bar=False)  # fmt: skip
-    except KeyboardInterrupt:
+            with terminate_as_interrupt():
+                model.learn(remaining, callback=callbacks, reset_num_timesteps=False,
+                            progress_bar=False)  # fmt: skip
+    except KeyboardInterrupt as exc:
         checkpoint.model = model
-        path = checkpoint.save("interrupted")
-        log(f"\ninterrupted at {model.num_timesteps} steps: checkpoint {path} "
+        path = checkpoint.save("terminated" if isinstance(exc, Terminated) else "interrupted")
+        log(f"\n{'terminated (SIGTERM)' if isinstance(exc, Terminated) else 'interrupted'} at "
+            f"{model.num_timesteps} steps: checkpoint {path} "
             f"(continue with --resume --out {run_dir})")  # fmt: skip
         eval_env.close()
         raise
@@ -240,11 +282,14 @@ def resume(
         (run_dir / "config.yaml").write_text(
             yaml.safe_dump(resolved_config(config), sort_keys=False)
         )
-    checkpoint = latest_checkpoint(run_dir)
+    checkpoint = intact_checkpoint(run_dir, log)
     if checkpoint is None:
         raise FileNotFoundError(f"{run_dir} has no complete checkpoint (checkpoints/step_*)")
     state = json.loads((checkpoint / "state.json").read_text())
     log(f"resuming {run_dir} from {checkpoint.name} ({state['timesteps']} steps)")
+    dropped = truncate_metrics(run_dir, int(state["timesteps"]))
+    if dropped:
+        log(f"metrics.csv: dropped {dropped} rows after step {state['timesteps']} (redone now)")
     torch.set_num_threads(config.torch_threads)
     fresh = make_training_env(config)
     inner = fresh.venv  # VecMonitor(Sb3VecEnv): the normalization comes from the checkpoint
