@@ -73,6 +73,21 @@ def _reset_us(env, count: int) -> float:
     return (time.perf_counter() - t0) / count * 1e6
 
 
+def row_reset_us(envs, count: int) -> float:
+    """Cost of resetting one row of a vector env, as its same-step autoreset does [us per row].
+
+    Through ``reset(options={"reset_mask": ...})``, one row at a time, round-robin over the rows
+    (issue 27 row 11: with randomization this cost dominates training at ~7 resets per step).
+    """
+    n = envs.num_envs
+    envs.reset(seed=0)
+    masks = [np.arange(n) == i for i in range(n)]
+    t0 = time.perf_counter()
+    for k in range(count):
+        envs.reset(options={"reset_mask": masks[k % n]})
+    return (time.perf_counter() - t0) / count * 1e6
+
+
 def _median(fn, runs: int):
     values = [fn() for _ in range(runs)]
     if isinstance(values[0], tuple):
@@ -115,6 +130,16 @@ def report(runs: int = 3, quick: bool = False) -> None:
         print(f"  {label:<34} {us:>8.1f} us")
     pendulum_reset = _median(lambda: _reset_us(pendulum, max(200, int(2000 * scale))), runs)
     print(f"  {'Pendulum-v1':<34} {pendulum_reset:>8.1f} us")
+    print("one-row reset of the vector env (N = 64, reset_mask), per row (target <= 100 us):")
+    for label, overrides in (
+        ("nominal, estimated", {}),
+        ("train randomization, estimated", {"randomization": "train"}),
+        ("train randomization, true", {"randomization": "train",
+                                       "observation": {"source": "true"}}),
+    ):  # fmt: skip
+        envs = gym.make_vec(ID, num_envs=64, overrides=overrides)
+        us = _median(lambda envs=envs: row_reset_us(envs, max(200, int(2000 * scale))), runs)
+        print(f"  {label:<34} {us:>8.1f} us")
 
 
 def main() -> None:
