@@ -162,7 +162,7 @@ def parse_suite(data: Any, origin: str | Path | None = None) -> SuiteConfig:
 
 def scenario_env_problems(suite: SuiteConfig) -> list[str]:
     """Problem lines of the suite's env id and of each scenario's env configuration."""
-    from tvc_gym.envs.config import env_config_problems
+    from tvc_gym.envs.checking import env_config_problems
 
     problems: list[str] = []
     for i, scenario in enumerate(suite.scenarios):

@@ -233,7 +233,7 @@ def parse_train_config(data: Any, origin: str | Path | None = None) -> TrainConf
 
 def env_problems(config: TrainConfig) -> list[str]:
     """Problem lines of the recipe's training and evaluation env configurations."""
-    from tvc_gym.envs.config import env_config_problems
+    from tvc_gym.envs.checking import env_config_problems
 
     env = config.env
     train_layer = [("env.overrides", env.overrides)]
