@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from tests.scripts._scripts import load_script
-from tvc_gym.config.reading import ConfigError
+from tvc_gym.config.reading import ConfigError, file_sha256
 from tvc_gym.training import callbacks
 from tvc_gym.training.config import load_train_config, parse_train_config
 
@@ -56,6 +56,10 @@ def test_run_directory(run):
     for name in ("best", "final"):
         for file in ("model.zip", "vecnormalize.pkl", "model.json"):
             assert (out / name / file).is_file()
+        # model.json records the statistics the model needs and their checksum (issue 27 row 1)
+        record = json.loads((out / name / "model.json").read_text())["normalization"]
+        assert record["file"] == "vecnormalize.pkl" and record["observations"] is True
+        assert record["sha256"] == file_sha256(out / name / "vecnormalize.pkl")
     assert (out / "sb3" / "progress.csv").is_file()
     assert len(list((out / "recordings").glob("*.rrd"))) >= 1  # record_every: 2
     assert info["tensorboard"] is True  # a dependency: SB3 writes event files under tb/
@@ -182,3 +186,98 @@ def test_bad_recipes(tmp_path, capsys):
     assert train(["--config", str(bad), "--out", str(tmp_path / "x")]) == 2
     assert "env.num_env: unknown key" in capsys.readouterr().err
     assert train(["--resume", "--out", str(tmp_path / "nothing")]) == 2
+
+
+def test_override_typos_are_named_before_anything_is_written(tmp_path, capsys):
+    # Regression (issue 27 row 3): a typo inside env.overrides / evaluation.overrides named
+    # neither file nor key path, and the half-made run folder blocked the rerun.
+    env = {**TINY["env"], "overrides": {"wind": {"turbulence": {"intensty": "severe"}}}}
+    evaluation = {**TINY["evaluation"], "overrides": {"randomization": "evl"}}
+    bad = _recipe(tmp_path, "typo.yaml", env=env, evaluation=evaluation)
+    with pytest.raises(ConfigError) as info:
+        load_train_config(bad)
+    assert info.value.origin == str(bad)
+    problems = info.value.problems
+    assert problems[0].startswith("env.overrides.wind.turbulence.intensty: unknown key")
+    assert problems[1].startswith("evaluation.overrides.randomization: unknown randomization set")
+    assert len(problems) == 2
+    out = tmp_path / "run"
+    assert train(["--config", str(bad), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "env.overrides.wind.turbulence.intensty" in err
+    assert not out.exists()  # nothing half-made: the fixed recipe can use the same --out
+    wrong_id = _recipe(tmp_path, "id.yaml", env={**TINY["env"], "id": "TvcGym/Hovr-v0"})
+    with pytest.raises(ConfigError, match="env.id: env id 'TvcGym/Hovr-v0' not registered"):
+        load_train_config(wrong_id)
+
+
+def _interrupted_run(tmp_path, monkeypatch, at_calls, exc=KeyboardInterrupt):
+    """A run stopped by ``exc`` raised from the checkpoint callback after ``at_calls`` steps."""
+    calls = {"n": 0}
+    original = callbacks.CheckpointCallback._on_step
+
+    def stop(self):
+        calls["n"] += 1
+        if calls["n"] == at_calls:
+            raise exc()
+        return original(self)
+
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", stop)
+    out = tmp_path / "run"
+    recipe = _recipe(tmp_path, evaluation={**TINY["evaluation"], "every_steps": 256,
+                                           "record_every": 0})  # fmt: skip
+    code = train(["--config", str(recipe), "--out", str(out), "--no-progress"])
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", original)
+    return out, code
+
+
+def test_damaged_checkpoint_is_skipped_and_metrics_cut_back(tmp_path, monkeypatch, capsys):
+    # Regression (issue 27 row 4): a truncated checkpoint made --resume a traceback (exit 1);
+    # deleting it by hand then duplicated metrics.csv rows and wall time ran backwards.
+    out, code = _interrupted_run(tmp_path, monkeypatch, 400)  # 1600 env steps
+    assert code == 130
+    steps = sorted((out / "checkpoints").glob("step_*"))
+    assert [p.name for p in steps] == ["step_000000001024", "step_000000001600"]
+    state = json.loads((steps[-1] / "state.json").read_text())
+    assert state["files"]["model.zip"] == file_sha256(steps[-1] / "model.zip")
+    assert callbacks.verify_checkpoint(steps[-1]) is None
+    zipped = steps[-1] / "model.zip"
+    zipped.write_bytes(zipped.read_bytes()[:5000])  # truncated
+    assert "model.zip damaged" in callbacks.verify_checkpoint(steps[-1])
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [int(r["timesteps"]) for r in rows] == [256, 512, 768, 1024, 1280, 1536]
+    capsys.readouterr()
+    assert train(["--resume", "--out", str(out), "--total-steps", "1536", "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert f"skipping damaged checkpoint {steps[-1]}: model.zip damaged" in err
+    assert "resuming" in err and "step_000000001024" in err
+    rows = list(csv.DictReader((out / "metrics.csv").open()))
+    assert [int(r["timesteps"]) for r in rows] == [256, 512, 768, 1024, 1280, 1536]  # no dupes
+    walls = [float(r["wall_s"]) for r in rows]
+    assert walls == sorted(walls)  # wall time does not run backwards
+    for name in ("state.json", "vecnormalize.pkl"):  # no intact checkpoint left: named
+        for step in (out / "checkpoints").glob("step_*"):
+            (step / name).write_text("{")
+    with pytest.raises(FileNotFoundError, match="no intact checkpoint: .*step_"):
+        from tvc_gym.training.run import resume
+
+        resume(out, progress=False, log=lambda text: None)
+    assert train(["--resume", "--out", str(out), "--no-progress"]) == 2
+
+
+def test_sigterm_saves_a_checkpoint_like_ctrl_c(tmp_path, monkeypatch):
+    # Regression (issue 27 row 5): SIGTERM (schedulers, containers, Ray) exited 143 with nothing
+    # saved since the last periodic checkpoint.
+    import os
+    import signal
+
+    out, code = _interrupted_run(
+        tmp_path, monkeypatch, 300, exc=lambda: os.kill(os.getpid(), signal.SIGTERM)
+    )
+    assert code == 143
+    (checkpoint, *_) = sorted((out / "checkpoints").glob("step_*"), reverse=True)
+    state = json.loads((checkpoint / "state.json").read_text())
+    assert state["reason"] == "terminated" and state["timesteps"] == 1200
+    assert callbacks.verify_checkpoint(checkpoint) is None
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # the handler is restored
+    assert train(["--resume", "--out", str(out), "--no-progress"]) == 0

@@ -13,10 +13,14 @@ Three jobs, independent of any particular schema:
   <range>, got <value>``; ``validation_problems`` turns a pydantic ``ValidationError`` into those
   lines, reading the allowed range from the model's own ``Field`` constraints, so the message and
   the check cannot disagree.
+
+``file_sha256`` is the checksum recorded next to saved files (model folders, checkpoints) and
+checked when they are read back.
 """
 
 from __future__ import annotations
 
+import hashlib
 import re
 import types
 from collections.abc import Iterable, Mapping, Sequence
@@ -326,6 +330,21 @@ def _bounds(metadata: Iterable[Any]) -> str | None:
     return f"{low or '(-inf'}, {high or 'inf)'}"
 
 
+def _length_bounds(metadata: Iterable[Any]) -> str:
+    """``"1-32"``, ``"up to 16"``, ``"at least 1"`` or ``"any length"`` from MinLen / MaxLen."""
+    low = high = None
+    for item in metadata:
+        if isinstance(item, annotated_types.MinLen):
+            low = item.min_length
+        elif isinstance(item, annotated_types.MaxLen):
+            high = item.max_length
+    if low and high is not None:
+        return f"{low}-{high}"
+    if high is not None:
+        return f"up to {high}"
+    return f"at least {low}" if low else "any length"
+
+
 def describe_allowed(
     annotation: Any, metadata: Sequence[Any] = (), field: FieldInfo | None = None
 ) -> str:
@@ -348,6 +367,8 @@ def describe_allowed(
         return "text" if bounds is None else f"text {bounds}"
     if origin is tuple:
         args = get_args(annotation)
+        if len(args) == 2 and args[1] is Ellipsis:  # tuple[X, ...]: the length from Field
+            return f"a list of {_length_bounds(metadata)}, each {describe_allowed(args[0])}"
         return f"a list of {len(args)}, each {describe_allowed(args[0])}"
     if origin in _UNIONS:
         return " or ".join(describe_allowed(member) for member in get_args(annotation))
@@ -379,6 +400,18 @@ _WHAT = {
 }
 
 
+def _length_within(value: Any, metadata: Iterable[Any]) -> bool:
+    """Whether a list's own length (its bad elements counted) meets MinLen / MaxLen."""
+    if not isinstance(value, (list, tuple)):
+        return False
+    for item in metadata:
+        if isinstance(item, annotated_types.MinLen) and len(value) < item.min_length:
+            return False
+        if isinstance(item, annotated_types.MaxLen) and len(value) > item.max_length:
+            return False
+    return True
+
+
 def validation_problems(
     exc: ValidationError, model: type[BaseModel], prefix: str = ""
 ) -> list[str]:
@@ -401,9 +434,22 @@ def validation_problems(
             keys = describe_allowed(parent.annotation).removeprefix("a mapping with ")
             lines.append(format_problem(path, "unknown key", keys, got))
             continue
+        if error["type"] in ("too_short", "too_long") and _length_within(got, where.metadata):
+            continue  # pydantic counts only the valid elements: the bad ones are reported
         what = _WHAT.get(error["type"], error["msg"][:1].lower() + error["msg"][1:])
+        if error["type"] in ("too_short", "too_long") and isinstance(got, (list, tuple)):
+            what = f"wrong length ({len(got)})"
         if error["type"] == "missing" and loc and isinstance(loc[-1], int):
             what = "missing list element"
         allowed = describe_allowed(where.annotation, where.metadata, where.field)
         lines.append(format_problem(path, what, allowed, got))
     return lines
+
+
+def file_sha256(path: str | Path) -> str:
+    """Hex SHA-256 of a file's bytes (recorded in ``model.json`` and checkpoints)."""
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

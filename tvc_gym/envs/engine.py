@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from tvc_gym.config.base import ReadOnlyMapping
 from tvc_gym.config.packing import pack_estimator, pack_sensors, pack_wind
-from tvc_gym.config.randomization import wind_config
+from tvc_gym.config.randomization import applied_wind_choices, wind_config
 from tvc_gym.config.wind import WindConfig
 from tvc_gym.envs import actions as act
 from tvc_gym.envs import observe as kn
@@ -44,6 +44,27 @@ from tvc_gym.physics.sensing.params import NOUT
 from tvc_gym.physics.sensing.suite import SensorSuite
 from tvc_gym.physics.simulator import Simulator
 from tvc_gym.physics.wind.field import WindField
+
+MAX_SEED = 2**64
+"""Seeds are integers in ``[0, MAX_SEED)`` (the episode streams' 64-bit words)."""
+
+
+def checked_seed(seed: Any) -> int | None:
+    """The one seed rule of the single and the vector env, a valid seed as a Python int.
+
+    None, or an integer (Python or numpy, not bool) in ``[0, MAX_SEED)``.
+
+    Raises:
+        TypeError: For a bool, float, text or other non-integer.
+        ValueError: For a negative or too large integer.
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be None or an integer, got {seed!r} ({type(seed).__name__})")
+    if not 0 <= int(seed) < MAX_SEED:
+        raise ValueError(f"seed must be in [0, 2**64), got {seed}")
+    return int(seed)
 
 
 class StepOutputs(NamedTuple):
@@ -169,6 +190,18 @@ class Engine:
         self._ws_owned = ()
         self._bind_workspace()
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle and ``copy.deepcopy`` without the compiled handle (it does not pickle)."""
+        state = self.__dict__.copy()
+        state["_ws"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore, then rebind the handle to the restored arrays (the copy's own)."""
+        self.__dict__.update(state)
+        self._copying = False  # the new handle writes the engine's own outputs
+        self._bind_workspace()
+
     def _owned_arrays(self) -> tuple:
         """The owners' arrays that a reset may reallocate (the workspace holds them)."""
         wind, suite = self.wind, self.source.suite
@@ -233,7 +266,7 @@ class Engine:
             **{f"out_{name}": a for name, a in self._own_outputs()._asdict().items()},
         }  # fmt: skip
         self._ws = workspace.build(values)
-        self._arrays = MappingProxyType(
+        self._arrays = ReadOnlyMapping(
             {
                 **values,
                 "sampling": self._sampling,
@@ -287,7 +320,7 @@ class Engine:
                 values, noise, winds = self._sample_parameters(words[:, kn.W_PARAMETERS].copy())
                 self.record_parameters[rows] = values
                 self.record_noise_scale[rows] = noise
-                self.record_wind[rows] = winds
+                self.record_wind[rows] = applied_wind_choices(self.config.wind, winds)
         else:
             self._unpack(rows, replay, start, start_cmd)
         values = self.record_parameters[rows]

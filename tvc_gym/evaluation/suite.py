@@ -15,6 +15,9 @@ Example (``configs/benchmark/default.yaml``)::
 
 Unknown keys are errors; every problem is reported at once in one ``ConfigError`` line
 ``<dotted.key>: <what is wrong>, allowed <range>, got <value>`` (``tvc_gym.config.reading``).
+The env id is checked against gymnasium's registry and every scenario's env configuration (env
+preset, shorthands and ``overrides`` merged) is validated when the suite is read, before any
+episode runs: an unknown id or a typo in ``overrides`` names the file and the scenario.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from pydantic import Field, Strict, model_validator
 from tvc_gym.config.base import FrozenModel, parse_model
 from tvc_gym.config.merge import deep_merge
 from tvc_gym.config.reading import (
+    ConfigError,
     FieldProblems,
     Problem,
     load_yaml,
@@ -146,9 +150,29 @@ def parse_suite(data: Any, origin: str | Path | None = None) -> SuiteConfig:
     """Validate parsed YAML into a ``SuiteConfig``.
 
     Raises:
-        ConfigError: Listing every problem by dotted key.
+        ConfigError: Listing every problem by dotted key: the suite's own, an unregistered env
+            id, and each scenario's invalid env configuration.
     """
-    return parse_model(SuiteConfig, data, origin, expected="a suite mapping")
+    suite = parse_model(SuiteConfig, data, origin, expected="a suite mapping")
+    problems = scenario_env_problems(suite)
+    if problems:
+        raise ConfigError(problems, origin)
+    return suite
+
+
+def scenario_env_problems(suite: SuiteConfig) -> list[str]:
+    """Problem lines of the suite's env id and of each scenario's env configuration."""
+    from tvc_gym.envs.checking import env_config_problems
+
+    problems: list[str] = []
+    for i, scenario in enumerate(suite.scenarios):
+        layers = [(f"scenarios[{i}] ({scenario.name})", scenario.env_overrides()),
+                  (f"scenarios[{i}].overrides", scenario.overrides)]  # fmt: skip
+        found = env_config_problems(suite.env, suite.env_config, layers, label="env")
+        problems += [line for line in found if line not in problems]
+        if found and found[0].startswith("env: env id"):
+            break
+    return problems
 
 
 def load_suite(path: str | Path) -> SuiteConfig:
