@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test test-gymnasium demo lint bench clean
+.PHONY: install test test-gymnasium test-rllib demo lint bench clean
 
 # The gymnasium range pyproject.toml claims: `make test` runs the newest that resolves; these run
 # the env, wrapper, client and SB3-adapter tests again with the lowest supported gymnasium and the
@@ -37,6 +37,19 @@ test-gymnasium: $(STAMP)
 		PYTHONPATH=$(VENV)/gymnasium-$$v $(BIN)/python -m pytest -q -p no:cacheprovider \
 			$(CLIENT_TESTS); \
 	done
+
+# RLlib (docs/clients.md) pins gymnasium 1.2.2, so it gets an overlay of its own, like the range
+# above: ray[rllib] and what it needs beyond this project's packages, --no-deps, in .venv/rllib
+# (the set `pip install --dry-run 'ray[rllib]' gymnasium==1.2.2 -e .` resolves to).
+RLLIB_OVERLAY := ray==2.61.0 gymnasium==1.2.2 click==8.5.1 dm_tree==0.1.10 jsonschema==4.26.0 \
+	jsonschema-specifications==2025.9.1 lz4==4.4.5 msgpack==1.2.4 ormsgpack==1.13.1 pandas==3.1.2 \
+	referencing==0.37.0 rpds-py==2026.9.1 tensorboardX==2.6.5 wrapt==2.5.2
+
+test-rllib: $(STAMP)
+	test -d $(VENV)/rllib || $(BIN)/python -m pip install --quiet --no-deps \
+		--target $(VENV)/rllib $(RLLIB_OVERLAY)
+	TVC_GYM_REQUIRE_RLLIB=1 PYTHONPATH=$(VENV)/rllib $(BIN)/python -m pytest -q \
+		-p no:cacheprovider tests/training/test_clients.py -k rllib
 
 demo: $(STAMP)
 	$(BIN)/python scripts/evaluate.py --suite configs/benchmark/default.yaml \

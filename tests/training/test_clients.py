@@ -127,9 +127,9 @@ def test_rllib_ppo_on_the_native_vector_env():
     truncation), then sampled episodes whose every stored transition is the env's own. With
     SAME_STEP RLlib would store each next episode's reset observation as the terminal one
     (``misrecorded_steps`` counts those)."""
-    pytest.importorskip(
-        "ray.rllib", reason="ray[rllib] is not installed (pip install -e '.[rllib]')"
-    )
+    if os.environ.get("TVC_GYM_REQUIRE_RLLIB") == "1":  # make test-rllib: must run, never skip
+        import ray.rllib  # noqa: F401
+    pytest.importorskip("ray.rllib", reason="ray[rllib] is not installed (make test-rllib runs it)")
     result, episodes = rllib_episodes(AutoresetMode.NEXT_STEP)
     runners = result["env_runners"]
     assert runners["num_env_steps_sampled_lifetime"] >= 256
