@@ -134,15 +134,12 @@ class NormalizedPolicy(PolicyController):
         with one; a zero privileged block appended for a model trained with a privileged critic
         (its actor never reads it: ``tvc_gym.training.privileged``).
         """
+        from tvc_gym.training.augment import policy_inputs
+
         obs = np.asarray(observation, dtype=np.float32)
         if self.columns is not None:
             obs = obs[:, self.columns]
-        if self.integrator is not None:
-            obs = self.integrator.update(obs)
-        if self.privileged is not None:
-            obs = self.privileged.pad(obs)
-        if self.normalizer is not None and self.normalizer.norm_obs:
-            obs = self.normalizer.normalize_obs(obs)
+        obs = policy_inputs(obs, self.integrator, self.privileged, self.normalizer)
         return super().act(obs, info)
 
 

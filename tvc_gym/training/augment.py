@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["IntegralSpec", "IntegralVecEnv", "Integrator", "augment_columns"]
+__all__ = ["IntegralSpec", "IntegralVecEnv", "Integrator", "augment_columns", "policy_inputs"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,11 @@ class Integrator:
         self.columns = np.asarray(columns, dtype=np.int64)
         self.value = np.zeros((0, self.columns.size), dtype=np.float64)
 
+    @classmethod
+    def for_layout(cls, spec: IntegralSpec, layout: Any) -> Integrator:
+        """The integrator of ``spec``'s fields in observations of ``layout``."""
+        return cls(spec, augment_columns(layout, spec.fields))
+
     @property
     def size(self) -> int:
         """Width of the appended block."""
@@ -144,6 +149,26 @@ class Integrator:
         return np.concatenate([obs, value], axis=1).astype(np.float32)
 
 
+def policy_inputs(
+    obs: np.ndarray, integrator: Integrator | None = None, privileged: Any | None = None,
+    normalizer: Any | None = None,
+) -> np.ndarray:  # fmt: skip
+    """What a trained model sees for raw observations ``obs`` (N, D), in training's order.
+
+    The integral block appended (``integrator.update``: this advances the integrator), then a
+    privileged critic's zero block (``PrivilegedSpec.pad``, ``tvc_gym.training.privileged``),
+    then the observation normalization (``normalizer.normalize_obs`` when it normalizes).
+    """
+    obs = np.asarray(obs, dtype=np.float32)
+    if integrator is not None:
+        obs = integrator.update(obs)
+    if privileged is not None:
+        obs = privileged.pad(obs)
+    if normalizer is not None and normalizer.norm_obs:
+        obs = normalizer.normalize_obs(obs)
+    return obs
+
+
 def _vec_env_wrapper():
     from stable_baselines3.common.vec_env.base_vec_env import VecEnvWrapper
 
@@ -165,7 +190,7 @@ class IntegralVecEnv(_vec_env_wrapper()):
     def __init__(self, venv: Any, spec: IntegralSpec, layout: Any) -> None:
         import gymnasium as gym
 
-        self.integrator = Integrator(spec, augment_columns(layout, spec.fields))
+        self.integrator = Integrator.for_layout(spec, layout)
         space = venv.observation_space
         bound = np.full(self.integrator.size, spec.clip, dtype=np.float32)
         augmented = gym.spaces.Box(

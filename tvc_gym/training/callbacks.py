@@ -130,13 +130,9 @@ class _FrozenNormalizedPolicy:
 
     def act(self, observation: np.ndarray, info: Any = None) -> np.ndarray:
         """Deterministic actions for raw observations."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.integrator is not None:
-            obs = self.integrator.update(obs)
-        if self.privileged is not None:
-            obs = self.privileged.pad(obs)
-        if self.normalizer is not None and self.normalizer.norm_obs:
-            obs = self.normalizer.normalize_obs(obs)
+        from tvc_gym.training.augment import policy_inputs
+
+        obs = policy_inputs(observation, self.integrator, self.privileged, self.normalizer)
         action, _ = self.model.predict(obs, deterministic=True)
         return np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
 
@@ -226,10 +222,10 @@ class EvaluationCallback(BaseCallback):
         stats = _Stats(venv) if hasattr(venv, "obs_rms") else None
         integrator = None
         if self.augment is not None:
-            from tvc_gym.training.augment import Integrator, augment_columns
+            from tvc_gym.training.augment import Integrator
 
             layout = getattr(self.eval_env, "unwrapped", self.eval_env).observation_layout
-            integrator = Integrator(self.augment, augment_columns(layout, self.augment.fields))
+            integrator = Integrator.for_layout(self.augment, layout)
         agent = _FrozenNormalizedPolicy(self.model, stats, integrator, self.privileged)
         hook = None
         self.evaluations += 1

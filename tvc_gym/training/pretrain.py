@@ -42,6 +42,8 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 
+from tvc_gym.training.augment import policy_inputs
+
 __all__ = [
     "SEED_OFFSET",
     "CriticWarmup",
@@ -89,7 +91,7 @@ def collect_demonstrations(
     failed = np.zeros(n, dtype=np.bool_)
     xs, ys = [], []
     for _ in range(steps):
-        x = integrator.update(obs) if integrator is not None else np.asarray(obs, np.float32)
+        x = policy_inputs(obs, integrator)
         action = np.clip(np.asarray(teacher.act(obs, info), dtype=np.float64), -1.0, 1.0)
         xs.append(x[alive])
         ys.append(action[alive].astype(np.float32))
@@ -221,7 +223,7 @@ def warm_start(config: Any, model: Any, log: Any) -> dict[str, Any]:
     import time
 
     from tvc_gym.evaluation.registry import parse_agent
-    from tvc_gym.training.augment import Integrator, augment_columns
+    from tvc_gym.training.augment import Integrator
     from tvc_gym.training.factory import integral_spec, make_vector_env
 
     section = config.pretrain
@@ -230,10 +232,8 @@ def warm_start(config: Any, model: Any, log: Any) -> dict[str, Any]:
     try:
         teacher = parse_agent(section.teacher).build(env)
         spec = integral_spec(config, env)
-        integrator = None
-        if spec is not None:
-            integrator = Integrator(spec, augment_columns(env.unwrapped.observation_layout,
-                                                          spec.fields))  # fmt: skip
+        layout = env.unwrapped.observation_layout
+        integrator = None if spec is None else Integrator.for_layout(spec, layout)
         demos = collect_demonstrations(
             env, teacher, seed=config.seed + SEED_OFFSET, noise_std=section.noise_std,
             integrator=integrator,
