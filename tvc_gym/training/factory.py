@@ -113,6 +113,7 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
     import torch
     from stable_baselines3 import PPO, TD3
     from stable_baselines3.common.noise import NormalActionNoise
+    from stable_baselines3.common.vec_env import unwrap_vec_wrapper
 
     from tvc_gym.training.smooth_sac import SmoothSAC
 
@@ -130,7 +131,7 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
         if policy.critic == "privileged":
             from tvc_gym.training.privileged import PrivilegedActorCriticPolicy, PrivilegedVecEnv
 
-            wrapper = _find_wrapper(venv, PrivilegedVecEnv)
+            wrapper = unwrap_vec_wrapper(venv, PrivilegedVecEnv)
             if wrapper is None:
                 raise ValueError("policy.critic: privileged needs make_training_env's env chain")
             block = wrapper.spec.size
@@ -148,21 +149,13 @@ def make_model(config: TrainConfig, venv: Any, tensorboard_log: str | None = Non
     return TD3("MlpPolicy", venv, policy_kwargs=kwargs, action_noise=noise, **params, **common)
 
 
-def _find_wrapper(venv: Any, cls: type) -> Any | None:
-    """The ``cls`` wrapper in an SB3 VecEnv chain (None if it has none)."""
-    node = venv
-    while node is not None:
-        if isinstance(node, cls):
-            return node
-        node = getattr(node, "venv", None)
-    return None
-
-
 def training_privileged_spec(model: Any) -> Any | None:
     """The ``PrivilegedSpec`` of ``model``'s training env (None: its critic is not privileged)."""
+    from stable_baselines3.common.vec_env import unwrap_vec_wrapper
+
     from tvc_gym.training.privileged import PrivilegedVecEnv
 
-    wrapper = _find_wrapper(model.get_env(), PrivilegedVecEnv)
+    wrapper = unwrap_vec_wrapper(model.get_env(), PrivilegedVecEnv)
     return None if wrapper is None else wrapper.spec
 
 
